@@ -1,0 +1,1 @@
+"""Benchmarks: each case's median beside a baseline run in the same process (a ratio)."""

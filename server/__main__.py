@@ -1,0 +1,5 @@
+"""``python -m server`` is ``maps-console``."""
+
+from server.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,62 @@
+"""``maps-console``: the command-line contract of DESIGN.md §3.
+
+Each subcommand lives in ``server.commands.<name>`` with ``add_arguments`` and ``run``; this module
+only wires them up and turns bad input into one clear line on stderr and a non-zero exit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+from typing import NoReturn, Protocol, cast
+
+from server import __version__
+from server.errors import UserError
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+# (name, one-line help); the module server.commands.<name> implements it.
+COMMANDS: tuple[tuple[str, str], ...] = (
+    ("bench", "the benchmarks: each case's median beside its baseline"),
+)
+
+
+class _Command(Protocol):
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None: ...
+    def run(self, args: argparse.Namespace) -> int: ...
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line, in the same form as every other error."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UserError(f"{self.prog}: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="maps-console", description="MAPS Console: small-size robot soccer.")
+    parser.add_argument("--version", action="version", version=f"maps-console {__version__}")
+    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name, help_text in COMMANDS:
+        module = cast(_Command, importlib.import_module(f"server.commands.{name}"))
+        sub = subparsers.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(sub)
+        sub.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args._run(args))
+    except UserError as error:
+        print(f"maps-console: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("maps-console: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        return 0

@@ -1,0 +1,51 @@
+"""``maps-console bench {plan,vision,stream,sim,all}``: run the benchmarks under benchmarks/."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+from typing import Protocol, cast
+
+from benchmarks.harness import Case, format_table
+from server.errors import UserError
+
+# Each module defines ``cases(quick: bool) -> list[Case]``.
+BENCHMARKS: dict[str, str] = {
+    "plan": "benchmarks.plan",
+    "vision": "benchmarks.vision",
+    "stream": "benchmarks.stream",
+    "sim": "benchmarks.sim",
+}
+
+
+class _Bench(Protocol):
+    def cases(self, quick: bool) -> list[Case]: ...
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("which", choices=[*BENCHMARKS, "all"], help="which benchmark to run")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.add_argument(
+        "--quick", action="store_true", help="fewer repetitions (a smoke run, not for quoting)"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    names = list(BENCHMARKS) if args.which == "all" else [args.which]
+    cases: list[Case] = []
+    for name in names:
+        try:
+            module = cast(_Bench, importlib.import_module(BENCHMARKS[name]))
+        except ModuleNotFoundError as error:
+            if error.name != BENCHMARKS[name]:
+                raise
+            if args.which == "all":
+                continue
+            raise UserError(f"benchmark '{name}' is not built yet") from None
+        cases.extend(module.cases(quick=bool(args.quick)))
+    if args.json:
+        print(json.dumps({"cases": [case.as_dict() for case in cases]}, indent=2))
+    else:
+        print(format_table(cases))
+    return 0

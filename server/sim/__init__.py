@@ -1,0 +1,1 @@
+"""The built-in simulator: physics, the robots' firmware, referee, opposition and metrics."""

@@ -1,0 +1,1 @@
+"""Vision: overhead camera frames to a tracked world (segment, blobs, identify, track)."""
