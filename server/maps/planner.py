@@ -1,0 +1,187 @@
+"""MAPS's main loop (paper §3.3, Algorithm 1): one plan per vision frame.
+
+For each field robot: the best one to kick the ball gets ``kick`` with the "kick to" field's
+target; every other field robot gets ``goto`` with the attack "go to" field's target when we are
+in control of the ball, or the defence one when we are not. The goalie is excluded from MAPS and
+runs its own behaviour (``server.maps.goalie``). ``plan_step`` is a pure function: the only
+memory between frames (ball-control mode and kicker, for hysteresis) goes in and comes out.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from server.field import FieldSpec
+from server.maps import fast
+from server.maps.control import ball_control, select_kicker
+from server.maps.fields import (
+    WorkingField,
+    action_selection_field,
+    attack_goto_field,
+    defend_goto_field,
+    intercept_towards_home_goal,
+    keep_out_of_goal_area,
+    kick_to_field,
+)
+from server.maps.goalie import goalie_plan
+from server.maps.params import DEFAULT_PARAMS, Params
+from server.world import Command, HomeRobot, Mode, Plan, RobotPlan, Role, WorldState
+
+Point = tuple[float, float]
+
+# Where each role waits while the ball is unseen, in fractions of the half length and width.
+FORMATION: dict[Role, tuple[float, float]] = {
+    Role.GOALIE: (-0.94, 0.0),
+    Role.DEFENDER: (-0.55, 0.0),
+    Role.LEFT_WING: (0.0, 0.5),
+    Role.RIGHT_WING: (0.0, -0.5),
+    Role.CENTRE: (0.2, 0.0),
+}
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerMemory:
+    """What the planner carries from one frame to the next."""
+
+    mode: Mode | None = None
+    kicker: int | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Inspection:
+    """Every working field, with each element's contribution, for the dashboard and tests."""
+
+    action_selection: WorkingField | None
+    kick_to: WorkingField | None
+    attack_goto: dict[int, WorkingField] = field(default_factory=dict)
+    defend_goto: dict[int, WorkingField] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
+class PlanResult:
+    plan: Plan
+    memory: PlannerMemory
+    fields: Inspection | None = None
+
+
+def plan_step(
+    world: WorldState,
+    params: Params = DEFAULT_PARAMS,
+    memory: PlannerMemory | None = None,
+    *,
+    use_fast: bool = True,
+    inspect: bool = False,
+) -> PlanResult:
+    """One pass of Algorithm 1 over a world snapshot.
+
+    ``use_fast`` picks the numba kernels (proven equal to the numpy reference); ``inspect`` also
+    returns every working field with its elements, which the hot path otherwise skips.
+    """
+    start_ns = time.perf_counter_ns()
+    memory = memory or PlannerMemory()
+    spec = world.field
+    goalie = next((robot for robot in world.home if robot.role is Role.GOALIE), None)
+    field_robots = [robot for robot in world.home if robot.role is not Role.GOALIE]
+    plans: dict[int, RobotPlan] = {}
+    if goalie is not None:
+        plans[goalie.id] = goalie_plan(spec, goalie, world.ball, params)
+
+    if world.ball is None:
+        for robot in field_robots:
+            x_m, y_m = formation_point(spec, robot.role)
+            plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, x_m, y_m)
+        plan = _finish(world, plans, memory.mode or Mode.DEFEND, None, start_ns)
+        plan = Plan(plan.mode, None, plan.robots, plan.elapsed_us, ("ball unseen: formation",))
+        return PlanResult(plan, PlannerMemory(memory.mode, None), None)
+
+    ball = (world.ball.x_m, world.ball.y_m)
+    kicker = select_kicker(ball, field_robots, memory.kicker, params)
+    mode = ball_control(ball, field_robots, world.opponents, memory.mode, params)
+    others = [robot for robot in field_robots if robot.id != kicker]
+    if use_fast:
+        kick_target, goto_targets = fast.plan_targets(world, ball, params, kicker, mode)
+    else:
+        kick_target, goto_targets = _reference_targets(world, ball, params, kicker, others, mode)
+    if kicker is not None:
+        robot = next(r for r in field_robots if r.id == kicker)
+        plans[kicker] = RobotPlan(kicker, robot.role, Command.KICK, *kick_target)
+    for robot in others:
+        plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, *goto_targets[robot.id])
+    plan = _finish(world, plans, mode, kicker, start_ns)
+    fields = inspect_fields(world, params) if inspect else None
+    return PlanResult(plan, PlannerMemory(mode, kicker), fields)
+
+
+def _finish(
+    world: WorldState, plans: dict[int, RobotPlan], mode: Mode, kicker: int | None, start_ns: int
+) -> Plan:
+    robots = tuple(plans[robot.id] for robot in world.home if robot.id in plans)
+    return Plan(mode, kicker, robots, (time.perf_counter_ns() - start_ns) / 1000.0)
+
+
+def formation_point(spec: FieldSpec, role: Role) -> Point:
+    fx, fy = FORMATION[role]
+    return (fx * spec.half_length_m, fy * spec.half_width_m)
+
+
+def _reference_targets(
+    world: WorldState,
+    ball: Point,
+    params: Params,
+    kicker: int | None,
+    others: list[HomeRobot],
+    mode: Mode,
+) -> tuple[Point, dict[int, Point]]:
+    spec = world.field
+    kick_target = (0.0, 0.0)
+    if kicker is not None:
+        kick = kick_to_field(world, ball, params)
+        assert kick.chosen is not None
+        kick_target = spec.centre_of(*kick.chosen)
+    targets: dict[int, Point] = {}
+    for robot in others:
+        if mode is Mode.ATTACK:
+            attack = attack_goto_field(world, ball, robot, params)
+            assert attack.chosen is not None
+            targets[robot.id] = keep_out_of_goal_area(spec, spec.centre_of(*attack.chosen), params)
+        else:
+            defend = defend_goto_field(world, robot, params)
+            assert defend.chosen is not None
+            marked = spec.centre_of(*defend.chosen)
+            targets[robot.id] = intercept_towards_home_goal(spec, marked, params)
+    return kick_target, targets
+
+
+def inspect_fields(world: WorldState, params: Params) -> Inspection:
+    """All four working fields for every field robot (attack and defence both), by the
+    reference, with the contribution of every element."""
+    if world.ball is None:
+        return Inspection(None, None)
+    ball = (world.ball.x_m, world.ball.y_m)
+    field_robots = [robot for robot in world.home if robot.role is not Role.GOALIE]
+    return Inspection(
+        action_selection=action_selection_field(world.field, ball),
+        kick_to=kick_to_field(world, ball, params),
+        attack_goto={r.id: attack_goto_field(world, ball, r, params) for r in field_robots},
+        defend_goto={r.id: defend_goto_field(world, r, params) for r in field_robots},
+    )
+
+
+class Planner:
+    """A stateful wrapper for a match loop: keeps the memory between ``step`` calls."""
+
+    def __init__(self, params: Params = DEFAULT_PARAMS, *, use_fast: bool = True) -> None:
+        self.params = params
+        self.use_fast = use_fast
+        self.memory = PlannerMemory()
+        self.last_fields: Inspection | None = None
+
+    def step(self, world: WorldState, *, inspect: bool = False) -> Plan:
+        result = plan_step(world, self.params, self.memory, use_fast=self.use_fast, inspect=inspect)
+        self.memory = result.memory
+        self.last_fields = result.fields
+        return result.plan
+
+    def reset(self) -> None:
+        self.memory = PlannerMemory()
