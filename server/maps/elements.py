@@ -64,14 +64,28 @@ def personal_regions(
     spec: FieldSpec, centres: Sequence[Point], height: float, radius_m: float
 ) -> Grid64:
     """The personal regions of several robots, added one robot at a time (in the given order)."""
+    return add_in_order(spec, personal_region_each(spec, centres, height, radius_m))
+
+
+def personal_region_each(
+    spec: FieldSpec, centres: Sequence[Point], height: float, radius_m: float
+) -> npt.NDArray[np.float64]:
+    """One personal region per centre, shape (n, ny, nx)."""
     x_m, y_m = spec.cell_centres()
     at = np.asarray(centres, dtype=np.float64).reshape(-1, 1, 1, 2)
     dx = x_m - at[..., 0]
     dy = y_m - at[..., 1]
-    cones = height * np.maximum(0.0, 1.0 - np.sqrt(dx * dx + dy * dy) / radius_m)
+    cones: npt.NDArray[np.float64] = height * np.maximum(
+        0.0, 1.0 - np.sqrt(dx * dx + dy * dy) / radius_m
+    )
+    return cones
+
+
+def add_in_order(spec: FieldSpec, grids: Sequence[Grid64] | npt.NDArray[np.float64]) -> Grid64:
+    """The sum of several grids, added one at a time from zero (the order fixes the rounding)."""
     total = np.zeros(spec.shape, dtype=np.float64)
-    for cone in cones:
-        total = total + cone
+    for grid in grids:
+        total = total + grid
     return total
 
 
@@ -164,6 +178,7 @@ def high_value_continuation(field: Grid64, spec: FieldSpec, focal: Point, gain: 
     return contribution
 
 
+@lru_cache(maxsize=32)
 def line_of_sight_rings(
     shape: tuple[int, int], focal_cell: tuple[int, int]
 ) -> tuple[
@@ -175,7 +190,10 @@ def line_of_sight_rings(
 ]:
     """The cells (flat indices) in ring order outwards from the focal cell, where each ring
     starts in that order, and for each cell (in that order) the two cells of the previous ring
-    that bracket its line of sight back to the focal cell, with the weight of the second."""
+    that bracket its line of sight back to the focal cell, with the weight of the second.
+
+    Pure geometry of the grid and the focal cell, so it is memoised (read-only arrays): the
+    ball stays in one cell for several frames of a match."""
     nx = shape[1]
     focal_iy, focal_ix = focal_cell
     iy, ix = np.indices(shape)
@@ -198,7 +216,10 @@ def line_of_sight_rings(
     far = far_y * nx + far_x
     order = np.argsort(ring, kind="stable")
     starts = np.searchsorted(ring[order], np.arange(int(ring.max()) + 2))
-    return order, starts, near[order], far[order], weight[order]
+    rings = (order, starts, near[order], far[order], weight[order])
+    for array in rings:
+        array.setflags(write=False)
+    return rings
 
 
 def _distance_from(spec: FieldSpec, point: Point) -> Grid64:
