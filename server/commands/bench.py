@@ -1,4 +1,4 @@
-"""``maps-console bench {plan,vision,stream,sim,all}``: run the benchmarks under benchmarks/."""
+"""``maps-console bench {plan,vision,stream,sim,radio,all}``: the benchmarks under benchmarks/."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ BENCHMARKS: dict[str, str] = {
     "vision": "benchmarks.vision",
     "stream": "benchmarks.stream",
     "sim": "benchmarks.sim",
+    "radio": "benchmarks.radio",
 }
 
 
