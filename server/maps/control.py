@@ -62,3 +62,18 @@ def ball_control(
     if previous is Mode.DEFEND:
         return Mode.ATTACK if d_us < d_them - params.control_gain_margin_m else Mode.DEFEND
     return Mode.ATTACK if d_us <= d_them else Mode.DEFEND
+
+
+def decide(
+    ball: Point,
+    field_robots: Sequence[HomeRobot],
+    opponents: Sequence[Opponent],
+    previous_mode: Mode | None,
+    previous_kicker: int | None,
+    params: Params,
+) -> tuple[int | None, Mode]:
+    """The kicker and the mode for this frame (``select_kicker`` and ``ball_control`` at once)."""
+    return (
+        select_kicker(ball, field_robots, previous_kicker, params),
+        ball_control(ball, field_robots, opponents, previous_mode, params),
+    )

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 from server.field import FieldSpec
 from server.maps import fast
-from server.maps.control import ball_control, select_kicker
+from server.maps.control import decide
 from server.maps.fields import (
     WorkingField,
     action_selection_field,
@@ -48,6 +48,9 @@ class PlannerMemory:
     kicker: int | None = None
 
 
+_NO_MEMORY = PlannerMemory()
+
+
 @dataclass(frozen=True, slots=True)
 class Inspection:
     """Every working field, with each element's contribution, for the dashboard and tests."""
@@ -79,10 +82,15 @@ def plan_step(
     returns every working field with its elements, which the hot path otherwise skips.
     """
     start_ns = time.perf_counter_ns()
-    memory = memory or PlannerMemory()
+    memory = memory or _NO_MEMORY
     spec = world.field
-    goalie = next((robot for robot in world.home if robot.role is Role.GOALIE), None)
-    field_robots = [robot for robot in world.home if robot.role is not Role.GOALIE]
+    goalie: HomeRobot | None = None
+    field_robots: list[HomeRobot] = []
+    for robot in world.home:
+        if robot.role is Role.GOALIE:
+            goalie = robot
+        else:
+            field_robots.append(robot)
     plans: dict[int, RobotPlan] = {}
     if goalie is not None:
         plans[goalie.id] = goalie_plan(spec, goalie, world.ball, params)
@@ -96,18 +104,17 @@ def plan_step(
         return PlanResult(plan, PlannerMemory(memory.mode, None), None)
 
     ball = (world.ball.x_m, world.ball.y_m)
-    kicker = select_kicker(ball, field_robots, memory.kicker, params)
-    mode = ball_control(ball, field_robots, world.opponents, memory.mode, params)
-    others = [robot for robot in field_robots if robot.id != kicker]
+    kicker, mode = decide(ball, field_robots, world.opponents, memory.mode, memory.kicker, params)
     if use_fast:
         kick_target, goto_targets = fast.plan_targets(world, ball, params, kicker, mode)
     else:
+        others = [robot for robot in field_robots if robot.id != kicker]
         kick_target, goto_targets = _reference_targets(world, ball, params, kicker, others, mode)
-    if kicker is not None:
-        robot = next(r for r in field_robots if r.id == kicker)
-        plans[kicker] = RobotPlan(kicker, robot.role, Command.KICK, *kick_target)
-    for robot in others:
-        plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, *goto_targets[robot.id])
+    for robot in field_robots:
+        if robot.id == kicker:
+            plans[kicker] = RobotPlan(kicker, robot.role, Command.KICK, *kick_target)
+        else:
+            plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, *goto_targets[robot.id])
     plan = _finish(world, plans, mode, kicker, start_ns)
     fields = inspect_fields(world, params) if inspect else None
     return PlanResult(plan, PlannerMemory(mode, kicker), fields)
