@@ -20,7 +20,11 @@ EXIT_INTERRUPTED = 130
 
 # (name, one-line help); the module server.commands.<name> implements it.
 COMMANDS: tuple[tuple[str, str], ...] = (
+    ("plan", "one planning step on a world snapshot; prints the plan as JSON"),
     ("bench", "the benchmarks: each case's median beside its baseline"),
+    ("match", "headless simulated sessions; prints the per-session table and averages"),
+    ("radio", "radio frame v1 on a serial port: send a demo stream, listen, decode"),
+    ("vision", "the vision pipeline on recorded frames; prints detections per frame"),
 )
 
 

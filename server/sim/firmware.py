@@ -1,0 +1,404 @@
+"""The robots' on-board software (paper §2.5): interpret radio frame v1 commands and drive.
+
+Halt stops smoothly; goto navigates around robots, walls and the home goal area; kick gets
+behind the ball on the line to the target and drives through it (paper §3.3). Between frames the
+robot dead-reckons from its own wheel commands; with no valid frame for 300 ms it halts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from server.field import DEFAULT_FIELD, FieldSpec
+from server.radio.frame import RadioFrame
+from server.sim.navigation import approach_direction, choose_heading
+from server.world import Command
+
+_NO_OBSTACLES = np.zeros((0, 3), dtype=np.float64)
+
+
+def wrap_angle(angle_rad: float) -> float:
+    """An angle wrapped to [-pi, pi)."""
+    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True, slots=True)
+class FirmwareConfig:
+    field: FieldSpec = DEFAULT_FIELD
+    watchdog_ns: int = 300_000_000
+    max_speed_mps: float = 1.0
+    charge_speed_mps: float = 0.7
+    max_accel_mps2: float = 1.5
+    max_turn_rate_rad_s: float = 9.0
+    max_turn_accel_rad_s2: float = 60.0
+    heading_gain_per_s: float = 7.0
+    wheel_track_m: float = 0.12
+    robot_front_m: float = 0.075
+    """Centre to front face (the kicker)."""
+    avoid_radius_m: float = 0.08
+    """The circle each robot counts as for avoidance (own and others')."""
+    clearance_m: float = 0.04
+    lookahead_m: float = 0.35
+    arrive_tolerance_m: float = 0.025
+    ball_radius_m: float = 0.02135
+    kick_reach_m: float = 0.03
+    kick_to_distance: bool = False
+    """Scale kick power so the ball rolls to the target (False: always full power)."""
+    ball_rolling_decel_mps2: float = 0.4
+    may_enter_goal_area: bool = False
+    """The goalie's firmware may enter its own goal area; everyone else's keeps out."""
+    goal_area_depth_m: float = 0.25
+    goal_area_half_width_m: float = 0.40
+    home_goal_sign: float = -1.0
+    """-1 when the robot's own goal is at -x (home team); +1 for the opposition's firmware."""
+    stall_ns: int = 2_500_000_000
+    backoff_ns: int = 400_000_000
+
+    def __post_init__(self) -> None:
+        for name in ("max_speed_mps", "charge_speed_mps", "max_accel_mps2", "wheel_track_m"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"firmware.{name} must be a positive finite number, got {value!r}")
+        if self.watchdog_ns <= 0:
+            raise ValueError(f"firmware.watchdog_ns must be positive, got {self.watchdog_ns}")
+        if self.home_goal_sign not in (-1.0, 1.0):
+            raise ValueError(f"firmware.home_goal_sign must be -1 or 1, got {self.home_goal_sign}")
+
+
+def _navigation_args(cfg: FirmwareConfig) -> tuple[float, ...]:
+    """The navigation kernel's fixed arguments: radii, field size and the forbidden area."""
+    fld = cfg.field
+    if cfg.may_enter_goal_area:
+        area_x0, area_x1 = 0.0, 0.0
+    else:
+        inner = fld.half_length_m - cfg.goal_area_depth_m
+        area_x0, area_x1 = (
+            (-fld.half_length_m - 1.0, -inner)
+            if cfg.home_goal_sign < 0
+            else (inner, fld.half_length_m + 1.0)
+        )
+    return (
+        cfg.avoid_radius_m,
+        cfg.clearance_m,
+        fld.half_length_m,
+        fld.half_width_m,
+        area_x0,
+        area_x1,
+        cfg.goal_area_half_width_m,
+        cfg.lookahead_m,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class WheelCommand:
+    """What the firmware asks of the motors for the next control period."""
+
+    left_mps: float
+    right_mps: float
+    kick: bool = False
+    kick_speed_mps: float | None = None
+    """How hard to kick (None: full power)."""
+
+
+class Firmware:
+    """One robot's firmware. ``receive`` takes valid decoded frames; ``update`` drives."""
+
+    def __init__(self, robot_id: int, config: FirmwareConfig = FirmwareConfig()) -> None:
+        if isinstance(robot_id, bool) or not isinstance(robot_id, int) or not 0 <= robot_id < 256:
+            raise ValueError(f"robot id must be an integer in [0, 255], got {robot_id!r}")
+        self.robot_id = robot_id
+        self.config = config
+        self._nav_args = _navigation_args(config)
+        self._command = Command.HALT
+        self._target = (0.0, 0.0)
+        self._goto_target = (0.0, 0.0)
+        self._halt_all = False
+        self._last_valid_ns: int | None = None
+        self._now_ns = 0
+        """The latest time seen (receive or update), for ``active_command``."""
+        self._update_ns: int | None = None
+        """When ``update`` last ran: dead reckoning and the ramps integrate from there."""
+        self._pose: tuple[float, float, float] | None = None
+        self._v_mps = 0.0
+        self._w_rad_s = 0.0
+        self._wants_motion = False
+        self._obstacles = _NO_OBSTACLES
+        self._ball: tuple[float, float] | None = None
+        self._ball_v = (0.0, 0.0)
+        self._ball_seen_ns = 0
+        self._ball_t_ms: int | None = None
+        self._charging = False
+        self._kick_speed: float | None = None
+        self._progress_ref: tuple[int, float, float, float] | None = None
+        self._backoff_until_ns = 0
+        self._backoff_sign = 1.0
+
+    # --- the radio side ----------------------------------------------------------------------
+
+    def receive(self, frame: RadioFrame, now_ns: int) -> None:
+        """Take a valid decoded frame: this robot's entry, its pose, the others, HALT_ALL.
+
+        A frame without an entry for this robot carries no command for it, so it does not feed
+        the watchdog (the robot keeps its last command until the watchdog runs out).
+        """
+        self._now_ns = max(self._now_ns, now_ns)
+        self._halt_all = frame.halt_all
+        self._update_ball(frame, now_ns)
+        entry = frame.entry(self.robot_id)
+        r = self.config.avoid_radius_m
+        obstacles = [
+            (e.x_mm * 0.001, e.y_mm * 0.001, r) for e in frame.robots if e.id != self.robot_id
+        ]
+        obstacles += [(x * 0.001, y * 0.001, r) for x, y in frame.opponents_mm]
+        self._obstacles = np.array(obstacles, dtype=np.float64) if obstacles else _NO_OBSTACLES
+        if entry is None:
+            return
+        self._command = entry.cmd
+        self._target = (entry.target_x_mm / 1000.0, entry.target_y_mm / 1000.0)
+        self._goto_target = self._clamp_target(*self._target)
+        # Vision's pose replaces the dead-reckoned one (the paper's correction of odometry).
+        self._pose = (entry.x_mm / 1000.0, entry.y_mm / 1000.0, entry.theta_mrad / 1000.0)
+        self._last_valid_ns = now_ns
+        self._check_stall(now_ns)
+
+    def _check_stall(self, now_ns: int) -> None:
+        """Stall detection: asked to move for 2.5 s, vision shows no progress: back off briefly.
+
+        Real drives see this as motor current with no encoder motion; without it two robots
+        wedged corner to corner would stay locked for ever, where the paper saw them only
+        "temporarily deadlocked".
+        """
+        assert self._pose is not None
+        x, y, th = self._pose
+        ref = self._progress_ref
+        if not self._wants_motion or now_ns < self._backoff_until_ns:
+            self._progress_ref = None
+            return
+        if (
+            ref is None
+            or math.hypot(x - ref[1], y - ref[2]) > 0.02
+            or abs(wrap_angle(th - ref[3])) > 0.25
+        ):
+            self._progress_ref = (now_ns, x, y, th)
+        elif now_ns - ref[0] > self.config.stall_ns:
+            self._backoff_until_ns = now_ns + self.config.backoff_ns
+            self._backoff_sign = -self._backoff_sign
+            self._progress_ref = None
+            self._charging = False
+
+    def _update_ball(self, frame: RadioFrame, now_ns: int) -> None:
+        if frame.ball_mm is None:
+            self._ball = None
+            self._ball_t_ms = None
+            return
+        bx, by = frame.ball_mm[0] / 1000.0, frame.ball_mm[1] / 1000.0
+        if self._ball is not None and self._ball_t_ms is not None:
+            dt_s = ((frame.t_ms - self._ball_t_ms) % (1 << 32)) / 1000.0
+            if 0.0 < dt_s < 0.5:
+                # Smoothed, since vision noise over a 30 ms gap is a large velocity error.
+                ox, oy = self._ball
+                vx, vy = (bx - ox) / dt_s, (by - oy) / dt_s
+                self._ball_v = (
+                    0.5 * self._ball_v[0] + 0.5 * vx,
+                    0.5 * self._ball_v[1] + 0.5 * vy,
+                )
+            else:
+                self._ball_v = (0.0, 0.0)
+        self._ball = (bx, by)
+        self._ball_t_ms = frame.t_ms
+        self._ball_seen_ns = now_ns
+
+    def watchdog_expired(self, now_ns: int) -> bool:
+        """True when no valid frame for this robot arrived in the last 300 ms (or ever)."""
+        if self._last_valid_ns is None:
+            return True
+        return now_ns - self._last_valid_ns > self.config.watchdog_ns
+
+    @property
+    def active_command(self) -> Command:
+        """The command being obeyed as of the last receive/update: HALT on watchdog or HALT_ALL."""
+        if self._halt_all or self.watchdog_expired(self._now_ns):
+            return Command.HALT
+        return self._command
+
+    @property
+    def wants_motion(self) -> bool:
+        """Whether the last update asked to move (the metrics' "motion intent")."""
+        return self._wants_motion
+
+    @property
+    def pose_estimate(self) -> tuple[float, float, float] | None:
+        return self._pose
+
+    def ball_estimate(self, now_ns: int) -> tuple[float, float]:
+        if self._ball is None:
+            return (0.0, 0.0)
+        dt_s = min(max((now_ns - self._ball_seen_ns) / 1e9, 0.0), 0.3)
+        return (self._ball[0] + self._ball_v[0] * dt_s, self._ball[1] + self._ball_v[1] * dt_s)
+
+    # --- the motor side ----------------------------------------------------------------------
+
+    def update(self, now_ns: int) -> WheelCommand:
+        """Dead-reckon to ``now_ns``, decide, and return the wheel speeds (and kicker) to hold."""
+        cfg = self.config
+        last = now_ns if self._update_ns is None else self._update_ns
+        dt_s = min(max((now_ns - last) / 1e9, 0.0), 0.1)
+        self._update_ns = now_ns
+        self._now_ns = max(self._now_ns, now_ns)
+        if self._pose is not None and dt_s > 0.0:
+            x, y, th = self._pose
+            mid = th + 0.5 * self._w_rad_s * dt_s
+            self._pose = (
+                x + self._v_mps * math.cos(mid) * dt_s,
+                y + self._v_mps * math.sin(mid) * dt_s,
+                wrap_angle(th + self._w_rad_s * dt_s),
+            )
+        command = self.active_command
+        v_des, w_des, kick = 0.0, 0.0, False
+        self._kick_speed = None
+        if command is not Command.HALT and now_ns < self._backoff_until_ns:
+            v_des, w_des = -0.3, 2.0 * self._backoff_sign
+        elif self._pose is not None and command is Command.GOTO:
+            self._charging = False
+            v_des, w_des = self._goto(self._goto_target, stop=True)
+        elif self._pose is not None and command is Command.KICK and self._ball is not None:
+            v_des, w_des, kick = self._kick(now_ns)
+        else:
+            self._charging = False
+        self._wants_motion = abs(v_des) > 0.02 or abs(w_des) > 0.3
+        # Ramps: the servo loops accelerate within the motors' (and wheels') limits; a halt is
+        # the same ramp down, which is what makes it smooth.
+        dv = cfg.max_accel_mps2 * dt_s
+        dw = cfg.max_turn_accel_rad_s2 * dt_s
+        self._v_mps += min(max(v_des - self._v_mps, -dv), dv)
+        self._w_rad_s += min(max(w_des - self._w_rad_s, -dw), dw)
+        half = 0.5 * self._w_rad_s * cfg.wheel_track_m
+        return WheelCommand(self._v_mps - half, self._v_mps + half, kick, self._kick_speed)
+
+    def _clamp_target(self, x_m: float, y_m: float) -> tuple[float, float]:
+        cfg, fld = self.config, self.config.field
+        margin = cfg.avoid_radius_m
+        x_m = min(max(x_m, -fld.half_length_m + margin), fld.half_length_m - margin)
+        y_m = min(max(y_m, -fld.half_width_m + margin), fld.half_width_m - margin)
+        if not cfg.may_enter_goal_area and abs(y_m) < cfg.goal_area_half_width_m + margin:
+            edge = cfg.home_goal_sign * (fld.half_length_m - cfg.goal_area_depth_m - margin)
+            if (x_m - edge) * cfg.home_goal_sign > 0:
+                x_m = edge
+        return (x_m, y_m)
+
+    def _steer(self, heading_rad: float, speed_mps: float) -> tuple[float, float]:
+        """Forward-only heading control: turn towards the heading, slowing while misaligned."""
+        assert self._pose is not None
+        cfg = self.config
+        err = wrap_angle(heading_rad - self._pose[2])
+        w = min(
+            max(cfg.heading_gain_per_s * err, -cfg.max_turn_rate_rad_s), cfg.max_turn_rate_rad_s
+        )
+        align = math.cos(err)
+        v = speed_mps * align * align if abs(err) < 1.2 else 0.0
+        return v, w
+
+    def _goto(
+        self, goal: tuple[float, float], *, stop: bool, avoid_ball: bool = False
+    ) -> tuple[float, float]:
+        assert self._pose is not None
+        cfg = self.config
+        x, y, th = self._pose
+        dist = math.hypot(goal[0] - x, goal[1] - y)
+        if stop and dist < cfg.arrive_tolerance_m:
+            return 0.0, 0.0
+        obstacles = self._obstacles
+        if avoid_ball and self._ball is not None:
+            bx, by = self._ball
+            ball_row = np.array([[bx, by, cfg.ball_radius_m + 0.04]], dtype=np.float64)
+            obstacles = np.concatenate((obstacles, ball_row)) if obstacles.size else ball_row
+        heading, worst = choose_heading(x, y, th, goal[0], goal[1], obstacles, *self._nav_args)
+        speed = cfg.max_speed_mps
+        if stop:
+            speed = min(speed, math.sqrt(2.0 * 0.6 * cfg.max_accel_mps2 * dist) + 0.05)
+        if worst < cfg.clearance_m:
+            speed *= min(max(worst / cfg.clearance_m, 0.3), 1.0)
+        return self._steer(heading, speed)
+
+    def _approach_direction(
+        self, bx: float, by: float, tx: float, ty: float
+    ) -> tuple[float, float]:
+        """The unit direction to drive the ball in: towards the target, or the nearest turn of
+        it (up to 90 degrees) whose spot behind the ball is free of robots and walls.
+        """
+        cfg, fld = self.config, self.config.field
+        base = math.atan2(ty - by, tx - bx) if math.hypot(tx - bx, ty - by) > 1e-6 else 0.0
+        return approach_direction(
+            bx,
+            by,
+            base,
+            cfg.robot_front_m + cfg.ball_radius_m + 0.03,
+            2.0 * cfg.avoid_radius_m - 0.04,
+            self._obstacles,
+            fld.half_length_m,
+            fld.half_width_m,
+            cfg.avoid_radius_m + 0.005,
+        )
+
+    def _kick(self, now_ns: int) -> tuple[float, float, bool]:
+        """Get behind the ball on the line to the target, then drive through it (paper §3.3)."""
+        assert self._pose is not None
+        cfg = self.config
+        x, y, th = self._pose
+        bx, by = self.ball_estimate(now_ns)
+        # Lead a moving ball by the time it takes to get there ("move faster than the ball").
+        lead_s = min(math.hypot(bx - x, by - y) / cfg.max_speed_mps, 1.0)
+        bx += self._ball_v[0] * lead_s
+        by += self._ball_v[1] * lead_s
+        tx, ty = self._target
+        ux, uy = self._approach_direction(bx, by, tx, ty)
+        rx, ry = x - bx, y - by
+        along = rx * ux + ry * uy
+        lateral = rx * uy - ry * ux
+        line_heading = math.atan2(uy, ux)
+        heading_err = abs(wrap_angle(line_heading - th))
+        contact = cfg.robot_front_m + cfg.ball_radius_m
+        if self._charging:
+            if along > 0.0 or abs(lateral) > 0.07 or heading_err > 0.7 or along < -contact - 0.25:
+                self._charging = False
+        elif (
+            -contact - 0.15 < along < -contact + 0.03
+            and abs(lateral) < 0.045
+            and heading_err < 0.45
+        ):
+            self._charging = True
+        if self._charging:
+            # Steer at a point beyond the ball on the line, so the robot arrives facing along
+            # it (the kicker sends the ball where the robot faces).
+            px, py = bx + ux * 0.15, by + uy * 0.15
+            v, w = self._steer(math.atan2(py - y, px - x), cfg.charge_speed_mps)
+            ahead = (bx - x) * math.cos(th) + (by - y) * math.sin(th)
+            side = -(bx - x) * math.sin(th) + (by - y) * math.cos(th)
+            kick = (
+                ahead <= contact + cfg.kick_reach_m + 0.01
+                and abs(side) < 0.04
+                and heading_err < 0.2
+            )
+            if kick and cfg.kick_to_distance:
+                # Kick *to* the target: enough speed to roll there and 30 % beyond.
+                reach_m = 1.3 * math.hypot(tx - bx, ty - by)
+                self._kick_speed = math.sqrt(2.0 * cfg.ball_rolling_decel_mps2 * reach_m) + 0.2
+            return max(v, 0.1), w, kick
+        if along > -0.6 * contact:
+            # Beside or in front of the ball: first to a point level with it on our side, so
+            # the way round never runs through the ball.
+            side = math.copysign(contact + 0.07, lateral)
+            aim = (bx + uy * side - ux * 0.06, by - ux * side - uy * 0.06)
+        else:
+            back = contact + 0.03 + min(0.5 * abs(lateral), 0.25)
+            aim = (bx - ux * back, by - uy * back)
+        aim = self._clamp_target(*aim) if not self.config.may_enter_goal_area else aim
+        if math.hypot(aim[0] - x, aim[1] - y) < 0.03:
+            # On the spot behind the ball: turn to face along the line, then charge.
+            v, w = self._steer(line_heading, 0.0)
+            return 0.0, w, False
+        v, w = self._goto(aim, stop=True, avoid_ball=along > -contact - 0.02 or abs(lateral) > 0.05)
+        return v, w, False

@@ -1,0 +1,142 @@
+"""Headless sessions (paper §4.2): one seeded, timed match per session, in parallel processes.
+
+A session's numbers depend only on its configuration and seed (start jitter and vision noise
+come from ``np.random.default_rng(seed)``), so a pool of any size gives the same results.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import statistics
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from server.maps.params import DEFAULT_PARAMS, Params
+from server.maps.planner import Planner
+from server.sim.engine import Match, MatchConfig, VisionConfig, control_arm_plan
+from server.sim.opponents import LAYOUTS
+
+METRICS: tuple[str, ...] = (
+    "goals_for",
+    "goals_against",
+    "locked_robots",
+    "free_balls",
+    "possession_pct",
+    "collisions",
+    "collisions_opponent",
+    "locked_time_s",
+    "ball_out",
+    "kicks",
+    "kicks_on_goal",
+)
+
+
+@dataclass(frozen=True, slots=True)
+class SessionConfig:
+    coordination: bool = True
+    opponents: str = "stationary"
+    minutes: float = 5.0
+    seed: int = 0
+    vision: VisionConfig = field(default_factory=VisionConfig)
+    params: Params = DEFAULT_PARAMS
+    """The planner's parameters (coordination on only)."""
+
+    def __post_init__(self) -> None:
+        if self.opponents not in LAYOUTS:
+            raise ValueError(f"unknown opponents {self.opponents!r}; choose from {list(LAYOUTS)}")
+        if not (isinstance(self.minutes, int | float) and math.isfinite(self.minutes)):
+            raise ValueError(f"minutes must be a number, got {self.minutes!r}")
+        if not 0 < self.minutes <= 120:
+            raise ValueError(f"minutes must be in (0, 120], got {self.minutes}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "coordination": "on" if self.coordination else "off",
+            "opponents": self.opponents,
+            "minutes": self.minutes,
+            "vision": {"source": "truth", **asdict(self.vision)},
+            "params_changed": self.params.changed(),
+        }
+
+
+def build_match(config: SessionConfig) -> Match:
+    """The match a session plays, with the planner (coordination on) or the control arm."""
+    rng = np.random.default_rng(config.seed)
+    match_config = MatchConfig(opponents=config.opponents, vision=config.vision)
+    if not config.coordination:
+        return Match(match_config, control_arm_plan, rng)
+    planner = Planner(config.params)
+    match = Match(match_config, planner.step, rng)
+    match.on_restart = planner.reset
+    return match
+
+
+def run_session(config: SessionConfig) -> dict[str, Any]:
+    """Play one session to its running-clock length; its metrics as a JSON-ready dict."""
+    match = build_match(config)
+    match.run_until(config.minutes * 60.0)
+    metrics, contacts = match.metrics, match.physics.contacts
+    return {
+        "seed": config.seed,
+        "goals_for": metrics.goals_for,
+        "goals_against": metrics.goals_against,
+        "locked_robots": metrics.locked_robots,
+        "free_balls": metrics.free_balls,
+        "possession_pct": round(metrics.possession_pct, 2),
+        "collisions": contacts.collisions_home,
+        "collisions_opponent": contacts.collisions_opponent,
+        "locked_time_s": round(metrics.locked_time_s, 2),
+        "ball_out": match.ball_out,
+        "kicks": match.kicks,
+        "kicks_on_goal": match.kicks_on_goal,
+    }
+
+
+def summarise(sessions: Sequence[dict[str, Any]]) -> dict[str, dict[str, float]]:
+    """Mean and sample standard deviation of every metric over sessions."""
+    out: dict[str, dict[str, float]] = {}
+    for name in METRICS:
+        values = [float(s[name]) for s in sessions]
+        out[name] = {
+            "mean": round(statistics.fmean(values), 4) if values else 0.0,
+            "sd": round(statistics.stdev(values), 4) if len(values) > 1 else 0.0,
+        }
+    return out
+
+
+def session_configs(base: SessionConfig, sessions: int) -> list[SessionConfig]:
+    """``sessions`` configurations with consecutive seeds from ``base.seed``."""
+    return [replace(base, seed=base.seed + i) for i in range(sessions)]
+
+
+def run_sessions(
+    configs: Sequence[SessionConfig],
+    *,
+    workers: int = 1,
+    on_done: Callable[[], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Every session's result, in the order given; ``workers`` > 1 runs a process pool."""
+    if workers <= 1 or len(configs) <= 1:
+        results = []
+        for config in configs:
+            results.append(run_session(config))
+            if on_done is not None:
+                on_done()
+        return results
+    # "spawn": a forked child of a process with threads (numba, tqdm) can deadlock.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = {pool.submit(run_session, config): i for i, config in enumerate(configs)}
+        slots: list[dict[str, Any] | None] = [None] * len(configs)
+        for future in as_completed(futures):
+            slots[futures[future]] = future.result()
+            if on_done is not None:
+                on_done()
+    return [result for result in slots if result is not None]
