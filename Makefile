@@ -7,7 +7,11 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: run test lint typecheck pytest bench experiment clean
+WEB := web
+WEB_STAMP := $(WEB)/node_modules/.installed
+CHROMIUM ?= /usr/bin/chromium
+
+.PHONY: run test lint typecheck pytest browser bench experiment clean
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,21 +19,33 @@ $(STAMP): requirements.lock pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
+# The dashboard's front-end packages (pinned by web/package-lock.json), built into web/dist.
+$(WEB_STAMP): $(WEB)/package.json $(WEB)/package-lock.json
+	cd $(WEB) && npm ci --no-audit --no-fund --loglevel=error
+	touch $(WEB_STAMP)
+
 ## Start the console on the built-in simulator at http://127.0.0.1:8000
-run: $(STAMP)
+run: $(STAMP) $(WEB_STAMP)
+	cd $(WEB) && npm run --silent build
 	$(VENV)/bin/maps-console serve $(ARGS)
 
 ## Install what the tests need, then lint, type-check and run every test
-test: $(STAMP) lint typecheck pytest
+test: $(STAMP) $(WEB_STAMP) browser lint typecheck pytest
+
+# The browser tests drive Debian's Chromium (Playwright never downloads a browser of its own).
+browser:
+	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check server benchmarks tests
 	$(VENV)/bin/ruff format --check server benchmarks tests
 
-typecheck: $(STAMP)
+typecheck: $(STAMP) $(WEB_STAMP)
 	$(VENV)/bin/mypy
+	cd $(WEB) && npm run --silent typecheck
 
-pytest: $(STAMP)
+pytest: $(STAMP) $(WEB_STAMP)
+	cd $(WEB) && npm run --silent build
 	$(VENV)/bin/pytest $(ARGS)
 
 ## Every benchmark, as JSON
@@ -41,4 +57,4 @@ experiment: $(STAMP)
 	$(PY) -m benchmarks.experiment
 
 clean:
-	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache $(WEB)/node_modules $(WEB)/dist

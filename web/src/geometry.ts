@@ -1,0 +1,40 @@
+// Field metres <-> canvas pixels for the dashboard's field view (docs/conventions.md: origin at
+// the field centre, +x towards the opponent goal, +y to the left). The canvas has +y down, so y
+// flips; the goals' depth is kept inside the drawing.
+
+export interface FieldSpec {
+  length_m: number;
+  width_m: number;
+  goal_width_m: number;
+  goal_depth_m: number;
+  nx: number;
+  ny: number;
+}
+
+export interface View {
+  scale_px_per_m: number;
+  origin_x_px: number;
+  origin_y_px: number;
+}
+
+/** The largest view of the field (goals included) that fits a canvas, centred, with a margin. */
+export function fitView(field: FieldSpec, width_px: number, height_px: number, margin_px = 12): View {
+  const span_x_m = field.length_m + 2 * field.goal_depth_m;
+  const scale = Math.min((width_px - 2 * margin_px) / span_x_m, (height_px - 2 * margin_px) / field.width_m);
+  return { scale_px_per_m: scale, origin_x_px: width_px / 2, origin_y_px: height_px / 2 };
+}
+
+export function toCanvas(view: View, x_m: number, y_m: number): [number, number] {
+  return [view.origin_x_px + x_m * view.scale_px_per_m, view.origin_y_px - y_m * view.scale_px_per_m];
+}
+
+export function toField(view: View, x_px: number, y_px: number): [number, number] {
+  return [(x_px - view.origin_x_px) / view.scale_px_per_m, (view.origin_y_px - y_px) / view.scale_px_per_m];
+}
+
+/** The grid cell [iy, ix] holding a field point, clamped to the grid (as server/field.py). */
+export function cellOf(field: FieldSpec, x_m: number, y_m: number): [number, number] {
+  const ix = Math.floor(((x_m + field.length_m / 2) / field.length_m) * field.nx);
+  const iy = Math.floor(((y_m + field.width_m / 2) / field.width_m) * field.ny);
+  return [Math.min(Math.max(iy, 0), field.ny - 1), Math.min(Math.max(ix, 0), field.nx - 1)];
+}
