@@ -25,6 +25,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("match", "headless simulated sessions; prints the per-session table and averages"),
     ("radio", "radio frame v1 on a serial port: send a demo stream, listen, decode"),
     ("vision", "the vision pipeline on recorded frames; prints detections per frame"),
+    ("serve", "the live console: match loop, API and dashboard (default: the simulator)"),
 )
 
 

@@ -1,0 +1,23 @@
+# MAPS Console: the live console on the built-in simulator (docker compose up), or on hardware
+# (docker compose --profile hardware up hardware). No build step beyond pip.
+FROM python:3.12-slim
+
+WORKDIR /app
+ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 NUMBA_CACHE_DIR=/tmp/numba-cache
+
+COPY requirements.lock pyproject.toml README.md LICENSE ./
+RUN pip install --no-cache-dir --disable-pip-version-check -r requirements.lock
+COPY server ./server
+COPY benchmarks ./benchmarks
+COPY web ./web
+RUN pip install --no-cache-dir --disable-pip-version-check --no-deps --no-build-isolation -e . \
+    && mkdir -p /app/recordings
+
+EXPOSE 8000
+VOLUME ["/app/recordings"]
+HEALTHCHECK --interval=10s --timeout=3s --start-period=30s --retries=3 \
+    CMD ["python", "-c", "import sys, urllib.request; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/api/health', timeout=2).status != 200)"]
+# Inside the container the console listens on all interfaces; compose publishes it on the
+# host's 127.0.0.1 only. SIGTERM (docker stop) halts the robots and finishes the recording.
+STOPSIGNAL SIGTERM
+CMD ["maps-console", "serve", "--host", "0.0.0.0", "--port", "8000", "--source", "sim", "--radio", "sim", "--record", "/app/recordings"]

@@ -1,0 +1,183 @@
+"""The live console's speed: frame in to radio frame out, stream encoding, and clients' cost.
+
+Baselines, measured in the same run: a memory copy of the same camera frame (the floor for
+touching a frame at all), the naive JSON of world + plan + field (``json.dumps`` of the
+snapshot dicts and the grid as a list), and the loop's own rate with no clients.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import uvicorn
+
+from benchmarks.harness import Case, median_us
+from server.console.app import create_app
+from server.console.loop import ManualClock, MatchLoop, Tick
+from server.console.settings import ConsoleSettings
+from server.console.sources import SimRadio, SimSource
+from server.console.stream import encode_tick, parse_field_key, select_grid
+from server.maps.planner import Planner
+from server.radio.frame import encode, frame_from_plan
+from server.snapshot import plan_to_dict, world_to_dict
+from server.vision.pipeline import VisionPipeline
+
+FIELD_KEY = "attack_goto/2"
+_CLIENTS_SCRIPT = """
+import asyncio, sys, time
+import websockets
+async def one(url, seconds):
+    async with websockets.connect(url) as ws:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            await ws.recv()
+async def main(url, n, seconds):
+    await asyncio.gather(*(one(url, seconds) for _ in range(n)))
+asyncio.run(main(sys.argv[1], int(sys.argv[2]), float(sys.argv[3])))
+"""
+
+
+class _Wanting:
+    def publish(self, tick: Tick) -> None:
+        return None
+
+    def wants_fields(self) -> bool:
+        return True
+
+
+def _recorded_frames(n: int) -> tuple[SimSource, list[tuple[int, np.ndarray]], list[Tick]]:
+    """Frames of a simulated match in play (rendered once), and the ticks the loop made."""
+    sim = SimSource()
+    clock = ManualClock()
+    loop = MatchLoop(sim, sim.calibration(), SimRadio(sim), clock=clock, publisher=_Wanting())
+    frames: list[tuple[int, np.ndarray]] = []
+    ticks: list[Tick] = []
+    for _ in range(60):  # past the kick-off hold
+        ticks.append(loop.tick())
+        clock.advance(loop.period_ns)
+    for _ in range(n):
+        frame = sim.read()
+        assert frame.image is not None
+        frames.append((frame.t_ns, frame.image))
+        ticks.append(loop.tick())
+        clock.advance(loop.period_ns)
+    return sim, frames, ticks
+
+
+def _frame_to_radio_p99_us(
+    sim: SimSource, frames: list[tuple[int, np.ndarray]], runs: int
+) -> tuple[float, float]:
+    """Median over runs of each run's p99 and p50 of vision -> plan -> radio bytes, per frame."""
+    pipeline = VisionPipeline(sim.calibration(), initial=sim.truth())
+    planner = Planner()
+    p99s, p50s = [], []
+    for run in range(runs):
+        offset_ns = (run + 1) * 100_000_000_000  # each run after a time jump: tracks restart
+        samples = []
+        for t_ns, image in frames:
+            start = time.perf_counter_ns()
+            result = pipeline.process(image, offset_ns + t_ns)
+            plan = planner.step(result.world)
+            encode(frame_from_plan(plan, result.world, seq=run, t_ms=t_ns // 1_000_000))
+            samples.append((time.perf_counter_ns() - start) / 1e3)
+        p99s.append(float(np.percentile(samples, 99)))
+        p50s.append(float(np.percentile(samples, 50)))
+    return float(statistics.median(p99s)), float(statistics.median(p50s))
+
+
+def _loop_rate(seconds: float, clients: int) -> float:
+    """The live loop's rate (Hz) on a real server while ``clients`` viewers read the stream."""
+    app = create_app(ConsoleSettings(token="bench-token-0123", record=None))
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]})
+    thread.start()
+    try:
+        while not server.started:
+            time.sleep(0.02)
+        time.sleep(1.0)  # warm up: JIT, first frames
+        viewers = None
+        if clients:
+            url = f"ws://127.0.0.1:{port}/ws/live"
+            # The viewers run in another process, as browsers do: they do not share our GIL.
+            viewers = subprocess.Popen(
+                [sys.executable, "-c", _CLIENTS_SCRIPT, url, str(clients), str(seconds + 2)]
+            )
+            time.sleep(1.0)
+        loop: MatchLoop = app.state.console.loop
+        start_seq, start = loop.seq, time.monotonic()
+        time.sleep(seconds)
+        rate = float((loop.seq - start_seq) / (time.monotonic() - start))
+        if viewers is not None:
+            viewers.wait(30)
+        return rate
+    finally:
+        server.should_exit = True
+        thread.join(10)
+        sock.close()
+
+
+def cases(quick: bool) -> list[Case]:
+    min_time_s = 0.05 if quick else 0.3
+    sim, frames, ticks = _recorded_frames(60 if quick else 240)
+    copy_into = np.empty_like(frames[0][1])
+    copy_us = median_us(lambda: np.copyto(copy_into, frames[0][1]), min_time_s=min_time_s)
+    p99_us, p50_us = _frame_to_radio_p99_us(sim, frames, 2 if quick else 5)
+
+    tick = next(t for t in reversed(ticks) if t.plan is not None and t.fields is not None)
+    keys = frozenset({FIELD_KEY})
+    message = encode_tick(tick, keys).message((FIELD_KEY,))
+    grid = select_grid(tick.fields, parse_field_key(FIELD_KEY))  # type: ignore[arg-type]
+    assert grid is not None
+    assert tick.plan is not None
+    plan = tick.plan
+
+    def naive() -> bytes:
+        body = {"world": world_to_dict(tick.world), "plan": plan_to_dict(plan)}
+        return json.dumps({**body, "field": grid.tolist()}).encode()
+
+    encode_us = median_us(
+        lambda: encode_tick(tick, keys).message((FIELD_KEY,)), min_time_s=min_time_s
+    )
+    naive_us = median_us(naive, min_time_s=min_time_s)
+
+    seconds = 1.5 if quick else 4.0
+    alone_hz = _loop_rate(seconds, 0)
+    ten_hz = _loop_rate(seconds, 10)
+    alone_period_us = 1e6 / alone_hz if alone_hz else 0.0
+    ten_period_us = 1e6 / ten_hz if ten_hz else 0.0
+    return [
+        Case(
+            "loop frame in -> radio frame out 780x580 (p99 per run)",
+            p99_us,
+            "memcpy of the same frame",
+            copy_us,
+            target_us=3300.0,
+            extra={"p50_us": round(p50_us, 1), "frames_per_run": len(frames)},
+        ),
+        Case(
+            "stream encode world+plan+one 30x16 field",
+            encode_us,
+            "json.dumps of snapshot dicts + grid list",
+            naive_us,
+            target_us=35.0,
+            extra={"bytes": len(message), "target_bytes": 2048, "naive_bytes": len(naive())},
+        ),
+        Case(
+            "loop period with 10 stream clients at 60 Hz",
+            ten_period_us,
+            "loop period with no clients",
+            alone_period_us,
+            target_us=round(alone_period_us * 1.05, 1),
+            extra={"rate_hz_10_clients": round(ten_hz, 2), "rate_hz_alone": round(alone_hz, 2)},
+        ),
+    ]

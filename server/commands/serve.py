@@ -1,0 +1,142 @@
+"""``maps-console serve``: the live console, the loop and its API (DESIGN.md §3, §4).
+
+Everything is checked and opened before the server starts, so bad input ends with one clear
+line; the dashboard link with the token is printed once the port is bound. SIGTERM halts the
+robots at once (before uvicorn's graceful shutdown), closes the stream's clients with 1012 and
+finishes the recording.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import socket
+import sys
+import threading
+import time
+from pathlib import Path
+from types import FrameType
+
+import uvicorn
+
+from server.console.app import create_app
+from server.console.runtime import Console, build_console
+from server.console.settings import ConsoleSettings, load_settings
+from server.errors import UserError
+from server.sim.opponents import LAYOUTS
+
+SEND_BUFFER_BYTES = 32 * 1024
+GRACEFUL_S = 0.25
+"""How long open connections get to close at shutdown (a client that never reads is cut)."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--host", default=None, help="address to bind (default 127.0.0.1)")
+    parser.add_argument("--port", type=int, default=None, help="port (default 8000; 0: any)")
+    parser.add_argument(
+        "--source", default=None, help="sim (default), camera:N, video:PATH or frames:DIR"
+    )
+    parser.add_argument("--radio", default=None, help="sim (default) or a serial device / URL")
+    parser.add_argument("--baud", type=int, default=None, help="serial baud rate (115200)")
+    record = parser.add_mutually_exclusive_group()
+    record.add_argument("--record", default=None, metavar="DIR", help="recordings folder")
+    record.add_argument("--no-record", action="store_true", help="do not record the match")
+    parser.add_argument("--token", default=None, help="the token for changes (default: random)")
+    parser.add_argument("--fps", type=float, default=None, help="camera rate (default 60)")
+    parser.add_argument(
+        "--calibration", default=None, metavar="FILE.json", help="camera calibration"
+    )
+    parser.add_argument("--initial", default=None, metavar="FILE.json", help="start world for ids")
+    parser.add_argument("--opponents", default=None, choices=LAYOUTS, help="simulated opposition")
+    parser.add_argument("--seed", type=int, default=None, help="simulator seed")
+
+
+class _Server(uvicorn.Server):
+    """uvicorn's server, halting the robots the moment a stop signal arrives."""
+
+    def __init__(self, config: uvicorn.Config, console: Console) -> None:
+        super().__init__(config)
+        self.console = console
+        self.exit_ns: int | None = None
+
+    def handle_exit(self, sig: int, frame: FrameType | None) -> None:
+        if self.exit_ns is None:
+            self.exit_ns = time.monotonic_ns()
+            # A thread: the signal may interrupt code holding the radio's lock.
+            threading.Thread(
+                target=self.console.loop.halt_now, args=("shutdown",), daemon=True
+            ).start()
+        super().handle_exit(sig, frame)
+
+
+def _bind(settings: ConsoleSettings) -> socket.socket:
+    family = socket.AF_INET6 if ":" in settings.host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    # Accepted sockets inherit this: a small kernel send buffer makes a slow viewer's sends back
+    # up within about a second, so latest-wins drops its frames instead of the kernel queueing
+    # seconds of stale ones (autotuning would let it grow to megabytes per client).
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER_BYTES)
+    try:
+        sock.bind((settings.host, settings.port))
+    except OSError as error:
+        sock.close()
+        raise UserError(
+            f"cannot listen on {settings.host}:{settings.port}: {error.strerror}"
+        ) from None
+    sock.listen(128)
+    sock.set_inheritable(True)
+    return sock
+
+
+def run(args: argparse.Namespace) -> int:
+    settings = load_settings(
+        host=args.host,
+        port=args.port,
+        source=args.source,
+        radio=args.radio,
+        baud=args.baud,
+        record=None if args.record is None else Path(args.record),
+        token=args.token,
+        fps=args.fps,
+        calibration=None if args.calibration is None else Path(args.calibration),
+        initial=None if args.initial is None else Path(args.initial),
+        opponents=args.opponents,
+        seed=args.seed,
+    )
+    if args.no_record:
+        settings = settings.model_copy(update={"record": None})
+    settings = settings.with_token()
+    sock = _bind(settings)
+    try:
+        console = build_console(settings)
+    except BaseException:
+        sock.close()
+        raise
+    app = create_app(settings, build=lambda _: console)
+    config = uvicorn.Config(
+        app,
+        log_level="warning",
+        # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
+        timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
+        lifespan="on",
+    )
+    server = _Server(config, console)
+    port = sock.getsockname()[1]
+    recording = "off" if console.recorder is None else str(console.recorder.path)
+    print(f"MAPS Console: {settings.dashboard_url(port)}", flush=True)
+    print(
+        f"  source {console.source_name}, radio {settings.radio}, recording {recording}", flush=True
+    )
+    # After a clean shutdown uvicorn re-raises the signal it caught; end normally instead.
+    previous = signal.signal(signal.SIGTERM, lambda *_: None)
+    try:
+        server.run(sockets=[sock])
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        sock.close()
+        console.close()  # idempotent: the lifespan normally did it already
+    if server.exit_ns is not None:
+        took_ms = (time.monotonic_ns() - server.exit_ns) / 1e6
+        print(f"maps-console: stopped in {took_ms:.0f} ms (robots halted)", file=sys.stderr)
+    return 0

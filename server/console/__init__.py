@@ -1,0 +1,1 @@
+"""The live console (``maps-console serve``): the match loop, its API and the live stream."""

@@ -1,0 +1,74 @@
+"""The console's FastAPI app, built by a factory whose lifespan starts and stops the match loop.
+
+Nothing is created at import time: the loop, the devices and the recorder exist only between
+start-up and shutdown, and shutdown halts the robots before anything else.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator, Callable
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+
+from server import __version__
+from server.console.routes import api, live, match, pages
+from server.console.runtime import Console, build_console
+from server.console.settings import ConsoleSettings
+
+Builder = Callable[[ConsoleSettings], Console]
+
+
+def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> FastAPI:
+    """The app for ``settings`` (which must carry a token: see ``ConsoleSettings.with_token``)."""
+    if not settings.token:
+        raise ValueError("the console needs a token (ConsoleSettings.with_token())")
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        console = await asyncio.to_thread(build, settings)
+        console.hub.attach(asyncio.get_running_loop())
+        console.loop.start_thread()
+        app.state.console = console
+        try:
+            yield
+        finally:
+            app.state.console = None
+            await asyncio.to_thread(console.close)
+
+    app = FastAPI(
+        title="MAPS Console",
+        version=__version__,
+        description="The live match console: loop health and state, the planner's parameters, "
+        "match control. Routes that change the match need `Authorization: Bearer <token>`.",
+        lifespan=lifespan,
+    )
+    app.state.token = settings.token
+    app.state.console = None
+    app.add_exception_handler(RequestValidationError, _validation_error)
+    for router in (api.router, match.router, live.router, pages.router):
+        app.include_router(router)
+    return app
+
+
+async def _validation_error(request: Request, error: Exception) -> JSONResponse:
+    """FastAPI's 422 body, with a first line naming the field (``update.foo: ...``)."""
+    assert isinstance(error, RequestValidationError)
+    errors = error.errors()
+    first = errors[0] if errors else {}
+    loc = [str(p) for p in first.get("loc", ()) if p != "body"]
+    message = f"{'.'.join(loc) or 'body'}: {first.get('msg', 'invalid')}"
+    if first.get("type") == "json_invalid":
+        reason = first.get("ctx", {}).get("error", "invalid JSON")
+        message = f"body: malformed JSON at character {'.'.join(loc) or '0'}: {reason}"
+    # Only type, loc and msg: the rejected input may be NaN or huge, which JSON cannot carry.
+    detail = [
+        {"type": e.get("type"), "loc": list(e.get("loc", ())), "msg": e.get("msg")} for e in errors
+    ]
+    return JSONResponse(
+        status_code=422, content={"detail": jsonable_encoder(detail), "message": message}
+    )

@@ -1,0 +1,1 @@
+"""Thin FastAPI routers over the match loop (DESIGN.md §4)."""

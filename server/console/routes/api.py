@@ -1,0 +1,87 @@
+"""Health, state, parameters and recordings (DESIGN.md §4)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Body, HTTPException, status
+
+from server.console import schemas, views
+from server.console.recorder import PART_SUFFIX
+from server.console.routes.deps import Authorised, ConsoleDep, in_loop
+from server.maps.params import DEFAULT_PARAMS, ParamError, Params
+
+router = APIRouter(prefix="/api")
+
+
+@router.get("/health", tags=["console"])
+async def health(console: ConsoleDep) -> schemas.Health:
+    """Loop rate, source, radio link and vision staleness; ``ok`` when all is well."""
+    return views.health(console)
+
+
+@router.get("/state", tags=["console"])
+def state(console: ConsoleDep) -> schemas.State:
+    """The latest tick: world, plan, per-stage timings (p50/p99), radio and vision health."""
+    tick = console.loop.latest
+    if tick is None:
+        raise HTTPException(status.HTTP_503_SERVICE_UNAVAILABLE, "no tick yet; try again")
+    return views.state(console, tick)
+
+
+@router.get("/params", tags=["params"])
+def get_params(console: ConsoleDep) -> schemas.ParamsOut:
+    """Every tunable weight: name, group, value, default, min, max, step, unit, help."""
+    return views.params(console)
+
+
+@router.put("/params", tags=["params"], dependencies=Authorised)
+async def put_params(
+    console: ConsoleDep,
+    update: schemas.ParamsUpdate = Body(...),  # type: ignore[valid-type]  # noqa: B008
+) -> schemas.ParamsOut:
+    """A partial update ``{name: value}``: all or nothing, applied on the next tick."""
+    changes: dict[str, Any] = update.model_dump(exclude_unset=True)  # type: ignore[attr-defined]
+    return await _apply(console, lambda current: current.updated(changes), changes, "api")
+
+
+@router.post("/params/reset", tags=["params"], dependencies=Authorised)
+async def reset_params(console: ConsoleDep) -> schemas.ParamsOut:
+    """Every parameter back to its default."""
+    return await _apply(console, lambda _: DEFAULT_PARAMS, {}, "api reset")
+
+
+async def _apply(
+    console: ConsoleDep, change: Any, changes: dict[str, float], by: str
+) -> schemas.ParamsOut:
+    loop = console.loop
+
+    def apply() -> schemas.ParamsOut:
+        try:
+            new: Params = change(loop.params)
+        except ParamError as error:
+            raise ValueError(str(error)) from None
+        loop.apply_params(new, changes, by)
+        return views.params(console)
+
+    return await in_loop(console, apply)
+
+
+@router.get("/recordings", tags=["recordings"])
+def recordings(console: ConsoleDep) -> schemas.Recordings:
+    """The recordings on disk (replay is served by a later version)."""
+    folder = console.settings.record
+    recorder = console.recorder
+    files: list[schemas.Recording] = []
+    if folder is not None and folder.is_dir():
+        for path in sorted(folder.iterdir()):
+            if path.name.endswith((".mcap", ".mcap" + PART_SUFFIX)) and path.is_file():
+                complete = path.suffix == ".mcap"
+                files.append(
+                    schemas.Recording(name=path.name, bytes=path.stat().st_size, complete=complete)
+                )
+    return schemas.Recordings(
+        recording=recorder is not None,
+        current=None if recorder is None else recorder.path.name,
+        files=files,
+    )

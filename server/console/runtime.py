@@ -1,0 +1,97 @@
+"""Everything one ``serve`` process runs, built from its settings: source, radio, planner,
+recorder, loop and the stream's broadcaster. Built in the app's lifespan, never at import."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from server import __version__
+from server.commands.vision import load_initial
+from server.console.loop import MatchLoop
+from server.console.recorder import Recorder
+from server.console.settings import ConsoleSettings
+from server.console.sources import SimRadio, SimSource, open_source, parse_source
+from server.console.stream import Broadcaster
+from server.errors import UserError
+from server.maps.planner import Planner
+from server.radio.interface import RadioLink
+from server.radio.link import SerialLink
+
+
+@dataclass
+class Console:
+    settings: ConsoleSettings
+    loop: MatchLoop
+    hub: Broadcaster
+    recorder: Recorder | None
+    started_ns: int
+    closed: bool = False
+
+    @property
+    def source_name(self) -> str:
+        return self.loop.source.name
+
+    def close(self) -> Path | None:
+        """Halt the robots, stop the loop, finish the recording (in that order; idempotent)."""
+        if self.closed:
+            return None if self.recorder is None else self.recorder.close()
+        self.closed = True
+        self.loop.radio.halt()
+        self.loop.stop()
+        return None if self.recorder is None else self.recorder.close()
+
+
+def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> Console:
+    spec = parse_source(settings.source)
+    source, calibration = open_source(
+        spec,
+        fps=settings.fps,
+        calibration=settings.calibration,
+        opponents=settings.opponents,
+        seed=settings.seed,
+    )
+    try:
+        radio: RadioLink | SimRadio
+        if settings.radio == "sim":
+            if not isinstance(source, SimSource):
+                raise UserError("--radio sim drives the simulated robots: it needs --source sim")
+            radio = SimRadio(source)
+        else:
+            radio = SerialLink(settings.radio, baud=settings.baud)
+        initial = None if settings.initial is None else load_initial(str(settings.initial))
+    except BaseException:
+        source.close()
+        raise
+    hub = Broadcaster() if hub is None else hub
+    recorder = None
+    if settings.record is not None:
+        try:
+            recorder = Recorder(
+                settings.record,
+                metadata={
+                    "source": str(spec),
+                    "radio": settings.radio,
+                    "version": __version__,
+                },
+            )
+        except OSError as error:
+            radio.close()
+            source.close()
+            raise UserError(f"--record {settings.record}: cannot write there ({error})") from None
+    loop = MatchLoop(
+        source,
+        calibration,
+        radio,
+        planner=Planner(),
+        publisher=hub,
+        recorder=recorder,
+        initial=initial,
+        fps=settings.fps,
+        stale_after_ms=settings.stale_after_ms,
+        fresh_to_resume=settings.fresh_frames_to_resume,
+    )
+    if recorder is not None:
+        recorder.record_params(time.monotonic_ns(), loop.params, {}, "start")
+    return Console(settings, loop, hub, recorder, time.monotonic_ns())

@@ -1,0 +1,76 @@
+"""Typed settings of ``serve``: command-line flags over ``MAPS_CONSOLE_*`` environment variables.
+
+Built with pydantic-settings, so every value is checked once, at start-up, with a message naming
+the setting (``MAPS_CONSOLE_PORT``: input should be less than or equal to 65535).
+"""
+
+from __future__ import annotations
+
+import secrets
+from pathlib import Path
+from typing import Any
+
+from pydantic import Field, ValidationError, field_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+from server.errors import UserError
+
+ENV_PREFIX = "MAPS_CONSOLE_"
+
+
+class ConsoleSettings(BaseSettings):
+    """Everything ``serve`` needs to start; DESIGN.md §3 gives the flags."""
+
+    model_config = SettingsConfigDict(env_prefix=ENV_PREFIX, extra="forbid", frozen=True)
+
+    host: str = "127.0.0.1"
+    port: int = Field(8000, ge=0, le=65535)
+    source: str = "sim"
+    """sim | camera:N | video:PATH | frames:DIR"""
+    radio: str = "sim"
+    """sim, or a serial device path or pyserial URL"""
+    baud: int = Field(115200, gt=0, le=4_000_000)
+    record: Path | None = Path("recordings")
+    """Folder for MCAP recordings; None: recording off."""
+    token: str = ""
+    """Guards every route that changes the match; empty: a random one at start-up."""
+    fps: float = Field(60.0, gt=0, le=1000)
+    """Camera rate for the simulator and frame folders."""
+    calibration: Path | None = None
+    initial: Path | None = None
+    opponents: str = "stationary"
+    seed: int = Field(0, ge=0)
+    stale_after_ms: float = Field(250.0, gt=0, le=10_000)
+    fresh_frames_to_resume: int = Field(5, ge=1, le=1000)
+    allowed_origins: tuple[str, ...] = ()
+    """Extra browser origins allowed on WebSockets (the console's own is always allowed)."""
+
+    @field_validator("token")
+    @classmethod
+    def _token(cls, value: str) -> str:
+        if value and (len(value) < 8 or not value.isprintable() or " " in value):
+            raise ValueError("a token must be at least 8 printable characters without spaces")
+        return value
+
+    def with_token(self) -> ConsoleSettings:
+        """These settings with a token: the given one, or a fresh random one."""
+        if self.token:
+            return self
+        return self.model_copy(update={"token": secrets.token_urlsafe(18)})
+
+    def dashboard_url(self, port: int | None = None) -> str:
+        host = "127.0.0.1" if self.host in ("0.0.0.0", "") else self.host
+        if ":" in host:
+            host = f"[{host}]"
+        return f"http://{host}:{self.port if port is None else port}/?token={self.token}"
+
+
+def load_settings(**overrides: Any) -> ConsoleSettings:
+    """Settings from the environment with explicit overrides (None means "not given")."""
+    given = {key: value for key, value in overrides.items() if value is not None}
+    try:
+        return ConsoleSettings(**given)
+    except ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(part) for part in first["loc"]) or "settings"
+        raise UserError(f"setting {where} ({ENV_PREFIX}{where.upper()}): {first['msg']}") from None

@@ -1,0 +1,128 @@
+"""Loop values as API messages: a tick as the ``State`` body, the loop as ``Health``."""
+
+from __future__ import annotations
+
+import time
+
+from server import __version__
+from server.console import schemas
+from server.console.loop import SimStatus, Tick
+from server.console.runtime import Console
+from server.console.stream import FIELD_KINDS, PER_ROBOT, PROTOCOL_VERSION
+from server.maps.params import params_schema
+from server.maps.planner import inspect_fields
+from server.snapshot import FIELD_KEYS, plan_to_dict, world_to_dict
+
+
+def sim_state(sim: SimStatus | None) -> schemas.SimState | None:
+    if sim is None:
+        return None
+    return schemas.SimState(
+        paused=sim.paused,
+        speed=sim.speed,
+        opponents=sim.opponents,
+        failed=list(sim.failed),
+        clock_s=round(sim.clock_s, 3),
+        goals_for=sim.goals_for,
+        goals_against=sim.goals_against,
+        holding=sim.holding,
+        truth=world_to_dict(sim.truth),
+    )
+
+
+def state(console: Console, tick: Tick) -> schemas.State:
+    return schemas.State(
+        seq=tick.seq,
+        t_ns=tick.t_ns,
+        state=tick.state.value,
+        coordination=tick.coordination,
+        sent=tick.sent,
+        world={**world_to_dict(tick.world), "t_ns": tick.world.t_ns},
+        plan=None if tick.plan is None else plan_to_dict(tick.plan),
+        timings={k: schemas.StageTiming(**v.as_dict()) for k, v in tick.timings.items()},
+        loop_hz=round(tick.loop_hz, 2),
+        radio=tick.radio.as_dict(),
+        vision=tick.vision.as_dict(),
+        sim=sim_state(tick.sim),
+        events=[schemas.Event(**e.as_dict()) for e in console.loop.recent_events()],
+    )
+
+
+def health(console: Console) -> schemas.Health:
+    loop = console.loop
+    tick = loop.latest
+    stale = tick is None or tick.vision.stale
+    link_up = tick is not None and tick.radio.link_up
+    alive = loop.running
+    recorder = console.recorder
+    clients, lagging = console.hub.lag()
+    return schemas.Health(
+        status="ok" if alive and not stale and link_up else "degraded",
+        version=__version__,
+        source=console.source_name,
+        radio=console.settings.radio,
+        state=loop.state.value,
+        loop_hz=round(loop.timings.rate_hz(), 2),
+        ticks=loop.seq,
+        vision_stale=stale,
+        radio_link_up=link_up,
+        loop_alive=alive,
+        loop_errors=loop.errors,
+        recording=None if recorder is None else recorder.path.name,
+        uptime_s=round((time.monotonic_ns() - console.started_ns) / 1e9, 3),
+        stream_clients=clients,
+        stream_lagging=lagging,
+    )
+
+
+def params(console: Console) -> schemas.ParamsOut:
+    return schemas.ParamsOut(
+        params=[schemas.ParamSpecOut(**p) for p in params_schema(console.loop.params)]
+    )
+
+
+def hello(console: Console) -> schemas.Hello:
+    loop = console.loop
+    tick = loop.latest
+    spec = tick.world.field if tick is not None else loop.pipeline.tracker.field
+    ids = sorted(r.id for r in tick.world.home) if tick is not None else []
+    return schemas.Hello(
+        protocol=PROTOCOL_VERSION,
+        field={key: getattr(spec, key) for key in FIELD_KEYS},
+        params=params(console).params,
+        fields={
+            "kinds": list(FIELD_KINDS),
+            "per_robot": list(PER_ROBOT),
+            "robots": ids,
+            "elements": _element_names(tick),
+            "key": "<field>[/<robot>][:<element>], e.g. attack_goto/3:clear path",
+            "subscribe": {"type": "subscribe", "fields": ["kick_to"]},
+        },
+        frame_format="binary: 'MF' u8 version u8 n_grids u32 json_len, JSON, grids "
+        "(u8 key_len, key, u16 ny, u16 nx, f32 lo, f32 hi, ny*nx u8); see docs/console.md",
+    )
+
+
+def _element_names(tick: Tick | None) -> dict[str, list[str]]:
+    """Each working field's element names, as the planner builds them for the latest world."""
+    if tick is None or tick.world.ball is None or not tick.world.home:
+        return {}
+    fields = inspect_fields(tick.world, tick.params)
+    out: dict[str, list[str]] = {}
+    for kind, found in (
+        ("action_selection", fields.action_selection),
+        ("kick_to", fields.kick_to),
+        ("attack_goto", next(iter(fields.attack_goto.values()), None)),
+        ("defend_goto", next(iter(fields.defend_goto.values()), None)),
+    ):
+        if found is not None:
+            out[kind] = [name for name, _ in found.elements]
+    return out
+
+
+def control(console: Console) -> schemas.ControlOut:
+    """The match's control state; call it in the loop's thread (through ``loop.call``)."""
+    loop = console.loop
+    return schemas.ControlOut(
+        state=loop.state.value, coordination=loop.coordination, sim=sim_state(loop.sim_status())
+    )
