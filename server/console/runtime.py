@@ -15,7 +15,7 @@ from server.console.settings import ConsoleSettings
 from server.console.sources import SimRadio, SimSource, open_source, parse_source
 from server.console.stream import Broadcaster
 from server.errors import UserError
-from server.maps.planner import Planner
+from server.maps.planner import Planner, warm_up
 from server.radio.interface import RadioLink
 from server.radio.link import SerialLink
 
@@ -80,6 +80,7 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
             radio.close()
             source.close()
             raise UserError(f"--record {settings.record}: cannot write there ({error})") from None
+    warm_up()  # the first tick must not wait for numba to compile the planner
     loop = MatchLoop(
         source,
         calibration,

@@ -73,7 +73,7 @@ class Params:
         60.0, "kick_to", 0, 300, 1, "u", "peak of an opponent's region in the kick-to field"
     )
     kick_opponent_radius_m: float = _p(
-        0.30, "kick_to", 0.05, 1.0, 0.01, "m", "radius of an opponent's region in the kick-to field"
+        0.18, "kick_to", 0.05, 1.0, 0.01, "m", "radius of an opponent's region in the kick-to field"
     )
     kick_continuation_gain: float = _p(
         1.0, "kick_to", 0, 3, 0.05, "", "weight of high value continuation from the ball"

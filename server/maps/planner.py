@@ -175,6 +175,21 @@ def inspect_fields(world: WorldState, params: Params) -> Inspection:
     )
 
 
+def warm_up(params: Params = DEFAULT_PARAMS) -> None:
+    """Compile (or load from numba's cache) every fast-path kernel by planning a small world in
+    attack and in defence, so a match loop's first tick is as fast as the rest."""
+    from server.world import Ball, Opponent  # noqa: PLC0415  (only needed here)
+
+    home = (
+        HomeRobot(0, -1.2, 0.0, 0.0, Role.GOALIE),
+        HomeRobot(1, -0.2, 0.0, 0.0, Role.CENTRE),
+        HomeRobot(2, -0.6, 0.3, 0.0, Role.DEFENDER),
+    )
+    for opponent_x_m in (0.4, 0.05):  # we control the ball, then they do
+        world = WorldState(Ball(0.1, 0.0), home, (Opponent(opponent_x_m, 0.0),))
+        plan_step(world, params)
+
+
 class Planner:
     """A stateful wrapper for a match loop: keeps the memory between ``step`` calls."""
 
