@@ -57,13 +57,15 @@ LABELS = {
     "kicks": "Kicks",
     "kicks_on_goal": "Kicks aimed at the goal mouth",
 }
-VARIANT_RADIUS_M = 0.15
+VARIANT_RADIUS_M = 0.30
+"""Our first default for ``kick_opponent_radius_m``, kept as the variant to show why it changed."""
 NOTES = """
 ## Where we disagree with the paper, and why
 
-**Goals.** MAPS scores {on_goals:.1f} a session here against the paper's 6.6, about the
-same, but our control arm scores {off_goals:.1f} against the paper's 4.6, so "on scores more"
-{goals_verdict}. The kick counts above say why:
+**Goals.** MAPS scores {on_goals:.1f} a session here and the control arm {off_goals:.1f}, so
+"on scores more" {goals_verdict}; but both arms score far more than the paper's 6.6 and 4.6,
+and the control arm comes much closer to MAPS than it did on the '98 field. The kick counts
+above say why:
 
 - *Five shooters against one.* The control arm kicks {off_kicks:.0f} times a session,
   {off_aim:.0f} % of them at the goal mouth (it is told to); MAPS kicks {on_kicks:.0f} times,
@@ -77,17 +79,15 @@ same, but our control arm scores {off_goals:.1f} against the paper's 4.6, so "on
   not tune our firmware to reproduce that: an exploratory trial during tuning (an earlier
   firmware, a 0.5 m/s kicker, 6 two-minute sessions per arm, not regenerated here) still had
   the control arm ahead, 10.0 goals to 1.7.
-- *MAPS rarely aims at the goal against these blocks.* The median kick target is
-  {median_kick:.2f} m from the ball and only {on_goal_pct:.0f} % of targets lie on a line
-  through the goal mouth: the kick-to field raises a {radius:.2f} m region around every
-  opponent, and the keeper block's region covers the whole mouth, so the field's lowest cell
-  lies beside the goal or short of it. With that radius halved (the table above) MAPS scores
-  {variant_goals:.1f} a session against {variant_off:.1f} for the control arm on the same
-  seeds ({variant_base:.1f} with the default): much closer, so the planner default
-  `kick_opponent_radius_m` explains part of the gap. We leave it to the planner's owner (the
-  paper published no values). The team also spends {defend_pct:.0f} % of the time in defence,
-  because a block nearer the ball than our nearest robot counts as the opposition controlling
-  it.
+- *Where MAPS aims.* The median kick target is {median_kick:.2f} m from the ball and
+  {on_goal_pct:.0f} % of targets lie on a line through the goal mouth: MAPS kicks to the lowest
+  cell of the kick-to field, which is often open space beside or short of the goal (the paper's
+  "pass to the free space", §4.1), not the mouth itself. The field raises a {radius:.2f} m region
+  around every opponent. With our first default, 0.30 m, the keeper block's region covered the
+  whole mouth and MAPS scored {variant_goals:.1f} a session (the table above) against
+  {on_goals:.1f} now; 0.18 m is what a kick must clear (half a robot, the ball and a margin,
+  docs/planner.md). The team also spends {defend_pct:.0f} % of the time in defence, because a
+  block nearer the ball than our nearest robot counts as the opposition controlling it.
 
 **Locked robots.** MAPS {locks_phrase} ({on_locks:.1f} against {off_locks:.1f}), but both
 arms lock several times more often than the paper's 3.2 and 5.0. Our rule counts every 2 s of
@@ -249,13 +249,13 @@ def render(
         f"{evidence['on_goal_pct']:.0f} % of them on a line through the goal mouth;",
         f"- the median kick target was {evidence['median_kick_distance_m']:.2f} m from the ball.",
         "",
-        f"## MAPS with one planner default changed (`kick_opponent_radius_m` = "
+        f"## MAPS with our first default for `kick_opponent_radius_m` ("
         f"{VARIANT_RADIUS_M} m instead of {DEFAULT_PARAMS.kick_opponent_radius_m} m)",
         "",
         f"{len(variant)} sessions (seeds 0 to {len(variant) - 1}), everything else as above. "
-        "We did not change the planner's default; this only tests the explanation below.",
+        "The default changed to the present value after this comparison (docs/planner.md).",
         "",
-        "| metric | on, default | on, changed | off |",
+        "| metric | on, default | on, first default | off |",
         "|---|---|---|---|",
         *(
             f"| {LABELS[name]} | {_mean_sd([float(s[name]) for s in on[: len(variant)]])} "

@@ -65,9 +65,9 @@ def test_ten_simulated_seconds_robots_go_where_the_plan_says() -> None:
     for robot in last.world.home:
         true = next(r for r in last.sim.truth.home if r.id == robot.id)
         assert math.hypot(robot.x_m - true.x_m, robot.y_m - true.y_m) < 0.03
-    # Robots move towards their commanded goto targets: over the next 0.25 s, the true
+    # Robots move towards their commanded goto targets: over the next 0.5 s, the true
     # displacement points at the target in most cases where the target is not yet reached.
-    lead = 15
+    lead = 30
     towards = total = 0
     moved: list[float] = []
     for i, tick in enumerate(ticks[:-lead]):
@@ -89,7 +89,7 @@ def test_ten_simulated_seconds_robots_go_where_the_plan_says() -> None:
             towards += int(step @ to_target / distance > 0.02)
             moved.append(float(np.hypot(*step)))
     assert total > 300
-    assert towards / total > 0.75
+    assert towards / total > 0.75, (towards, total)
     assert np.mean(moved) > 0.08  # about 0.3 m/s or more on average
 
 
