@@ -16,9 +16,10 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from server import __version__
-from server.console.routes import api, live, match, pages
+from server.console.routes import api, dashboard, live, match, pages
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
+from server.console.viser_view import ViserView
 
 Builder = Callable[[ConsoleSettings], Console]
 
@@ -34,11 +35,18 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
         console.hub.attach(asyncio.get_running_loop())
         console.loop.start_thread()
         app.state.console = console
+        viser = None
+        if settings.viser_port >= 0:
+            viser = await asyncio.to_thread(ViserView, console, settings.viser_port)
+        app.state.viser = viser
         try:
             yield
         finally:
             app.state.console = None
+            app.state.viser = None
             await asyncio.to_thread(console.close)
+            if viser is not None:
+                await asyncio.to_thread(viser.close)
 
     app = FastAPI(
         title="MAPS Console",
@@ -49,8 +57,9 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
     )
     app.state.token = settings.token
     app.state.console = None
+    app.state.viser = None
     app.add_exception_handler(RequestValidationError, _validation_error)
-    for router in (api.router, match.router, live.router, pages.router):
+    for router in (api.router, dashboard.router, match.router, live.router, pages.router):
         app.include_router(router)
     return app
 

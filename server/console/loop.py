@@ -20,7 +20,7 @@ from typing import Any, Protocol
 
 from server.console.sources import LoopSource, SimRadio, SimSource
 from server.console.timings import StageStats, StageTimings
-from server.maps.params import Params
+from server.maps.params import PARAM_SPECS, Params
 from server.maps.planner import Inspection, Planner
 from server.radio.interface import RadioLink
 from server.radio.stats import RadioStats
@@ -36,6 +36,18 @@ NS_PER_MS = 1_000_000
 HALT_REPEAT_NS = 100_000_000
 """While the robots must stand still, HALT_ALL goes out again every 100 ms (a radio is lossy)."""
 EVENTS_KEPT = 20
+PARAM_LOG_KEPT = 200
+
+
+@dataclass(frozen=True, slots=True)
+class ParamChange:
+    """One applied parameter change, for the dashboard's change log."""
+
+    rev: int
+    t_ns: int
+    by: str
+    changes: dict[str, tuple[float, float]]
+    """name -> (old, new)"""
 
 
 class Clock(Protocol):
@@ -229,6 +241,8 @@ class MatchLoop:
         self._thread: threading.Thread | None = None
         self._tick_events: list[LoopEvent] = []
         self._last_result: VisionResult | None = None
+        self.param_log: deque[ParamChange] = deque(maxlen=PARAM_LOG_KEPT)
+        self.param_rev = 0
 
     # --- requests from other threads -------------------------------------------------------------
 
@@ -255,7 +269,16 @@ class MatchLoop:
 
     def apply_params(self, params: Params, changes: dict[str, float], by: str) -> None:
         """Use ``params`` from now on; call in the loop's thread. Recorded with who asked."""
+        old = self.planner.params
+        diff = {
+            spec.name: (float(getattr(old, spec.name)), float(getattr(params, spec.name)))
+            for spec in PARAM_SPECS
+            if getattr(old, spec.name) != getattr(params, spec.name)
+        }
         self.planner.params = params
+        if diff:  # the change log lists real changes only
+            self.param_rev += 1
+            self.param_log.append(ParamChange(self.param_rev, self.clock.now_ns(), by, diff))
         if self.recorder is not None:
             self.recorder.record_params(self.clock.now_ns(), params, changes, by)
         self._event("params", f"{by}: {', '.join(sorted(changes)) or 'all to defaults'}")

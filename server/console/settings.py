@@ -42,6 +42,10 @@ class ConsoleSettings(BaseSettings):
     seed: int = Field(0, ge=0)
     stale_after_ms: float = Field(250.0, gt=0, le=10_000)
     fresh_frames_to_resume: int = Field(5, ge=1, le=1000)
+    presets: Path = Path("presets")
+    """Folder for named parameter presets (JSON files) saved from the dashboard."""
+    viser_port: int = Field(8080, ge=-1, le=65535)
+    """Port of the viser 3D view on 127.0.0.1 (0: any free port; -1: no 3D view)."""
     allowed_origins: tuple[str, ...] = ()
     """Extra browser origins allowed on WebSockets (the console's own is always allowed)."""
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
+import math
 import re
 import struct
 import threading
@@ -32,6 +33,7 @@ from server.maps.fields import WorkingField
 from server.maps.planner import Inspection
 
 PROTOCOL_VERSION = 1
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 MAGIC = b"MF"
 _HEADER = struct.Struct("<2sBBI")
 _GRID = struct.Struct("<HHff")
@@ -81,6 +83,16 @@ def parse_field_key(text: object) -> FieldKey:
 
 def select_grid(fields: Inspection, key: FieldKey) -> npt.NDArray[np.float64] | None:
     """The grid ``key`` names in an inspection, or None when this tick has no such field."""
+    found = select_field(fields, key)
+    if found is None:
+        return None
+    if key.element is None:
+        return found.total
+    return next((grid for name, grid in found.elements if name == key.element), None)
+
+
+def select_field(fields: Inspection, key: FieldKey) -> WorkingField | None:
+    """The working field ``key`` belongs to (elements included), or None."""
     found: WorkingField | None
     if key.kind == "action_selection":
         found = fields.action_selection
@@ -89,11 +101,7 @@ def select_grid(fields: Inspection, key: FieldKey) -> npt.NDArray[np.float64] | 
     else:
         per_robot = fields.attack_goto if key.kind == "attack_goto" else fields.defend_goto
         found = per_robot.get(key.robot if key.robot is not None else -1)
-    if found is None:
-        return None
-    if key.element is None:
-        return found.total
-    return next((grid for name, grid in found.elements if name == key.element), None)
+    return found
 
 
 # --- encoding (and decoding, side by side) ---------------------------------------------------
@@ -107,10 +115,12 @@ def quantise(grid: npt.NDArray[np.floating[Any]]) -> tuple[float, float, npt.NDA
         values = np.nan_to_num(values, nan=0.0, posinf=0.0, neginf=0.0)
         lo, hi = float(values.min()), float(values.max())
     span = hi - lo
-    if span <= 0.0:
+    scale = 255.0 / span if span > 0.0 else math.inf
+    if not scale < _FLOAT32_MAX:
+        # A flat grid, or one so nearly flat that a step is below float32's range: all zeros.
         return lo, hi, np.zeros(values.shape, dtype=np.uint8)
-    q = np.rint((values - np.float32(lo)) * np.float32(255.0 / span)).astype(np.uint8)
-    return lo, hi, q
+    q = np.rint((values - np.float32(lo)) * np.float32(scale))
+    return lo, hi, np.clip(q, 0.0, 255.0).astype(np.uint8)
 
 
 def encode_grid(key: str, grid: npt.NDArray[np.floating[Any]]) -> bytes:
@@ -245,12 +255,22 @@ class Encoded:
 
 def encode_tick(tick: Tick, keys: frozenset[str]) -> Encoded:
     grids: dict[str, bytes] = {}
+    chosen: dict[str, list[int]] = {}
     if keys and tick.fields is not None:
         for text in sorted(keys):
-            grid = select_grid(tick.fields, parse_field_key(text))
+            key = parse_field_key(text)
+            grid = select_grid(tick.fields, key)
             if grid is not None:
                 grids[text] = encode_grid(text, grid)
-    return Encoded(tick.seq, encode_body(frame_body(tick)), grids)
+                found = select_field(tick.fields, key)
+                if key.element is None and found is not None and found.chosen is not None:
+                    chosen[text] = list(found.chosen)
+    body = frame_body(tick)
+    if chosen:
+        # The planner's chosen cell [iy, ix] of each subscribed whole field: the dashboard marks
+        # it (an argmin of the quantised grid could pick a near-tie instead).
+        body["chosen"] = chosen
+    return Encoded(tick.seq, encode_body(body), grids)
 
 
 class Client:

@@ -21,7 +21,9 @@ def recordings(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def client(recordings: Path) -> Iterator[TestClient]:
     """The real app (simulator source, sim radio, recording on) with its lifespan running."""
-    app = create_app(ConsoleSettings(token=TOKEN, record=recordings))
+    app = create_app(
+        ConsoleSettings(token=TOKEN, record=recordings, presets=recordings / "presets")
+    )
     with TestClient(app) as test_client:
         yield test_client
 

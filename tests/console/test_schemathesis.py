@@ -6,6 +6,8 @@ Each operation gets valid (positive) and invalid (negative) cases from its schem
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
@@ -20,8 +22,8 @@ pytestmark = pytest.mark.slow
 EXAMPLES = {schemathesis.GenerationMode.POSITIVE: 80, schemathesis.GenerationMode.NEGATIVE: 80}
 
 
-def test_no_input_makes_the_server_fail() -> None:
-    app = create_app(ConsoleSettings(token=TOKEN, record=None))
+def test_no_input_makes_the_server_fail(tmp_path: Path) -> None:
+    app = create_app(ConsoleSettings(token=TOKEN, record=None, presets=tmp_path / "presets"))
     ran: list[tuple[str, int]] = []
     with ServerThread(app) as server:
         schema = schemathesis.openapi.from_url(f"{server.base_url}/openapi.json")

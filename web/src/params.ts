@@ -1,0 +1,230 @@
+// Weight tuning: every planner parameter from the one schema as slider + number (grouped,
+// searchable, default shown, changed ones highlighted), applied live through PUT /api/params;
+// reset one or all; named presets; the change log. Read-only without the token.
+
+import { Api, ApiError, el, feedback } from "./api.js";
+import type { ParamSpec } from "./protocol.js";
+
+interface LogEntry {
+  rev: number;
+  age_s: number;
+  by: string;
+  changes: Record<string, [number, number]>;
+}
+
+interface Row {
+  spec: ParamSpec;
+  root: HTMLElement;
+  range: HTMLInputElement;
+  number: HTMLInputElement;
+  message: HTMLElement;
+  editing: boolean;
+  timer: number | undefined;
+}
+
+export class ParamsPanel {
+  private rows = new Map<string, Row>();
+  private rev = 0;
+  private enabled = false;
+  private polling = false;
+
+  constructor(
+    private readonly api: Api,
+    private readonly root: HTMLElement,
+    private readonly logList: HTMLElement,
+  ) {}
+
+  build(specs: ParamSpec[]): void {
+    this.root.replaceChildren();
+    this.rows.clear();
+    const groups = new Map<string, ParamSpec[]>();
+    for (const spec of specs) groups.set(spec.group, [...(groups.get(spec.group) ?? []), spec]);
+    for (const [group, members] of groups) {
+      const details = el("details", { open: "", class: "param-group", "data-testid": `param-group-${group}` });
+      details.append(el("summary", { text: `${group} (${members.length})` }));
+      for (const spec of members) details.append(this.row(spec));
+      this.root.append(details);
+    }
+    this.setEnabled(this.enabled);
+  }
+
+  private row(spec: ParamSpec): HTMLElement {
+    const title = `${spec.help}\n[${spec.min} … ${spec.max}${spec.unit ? " " + spec.unit : ""}, step ${spec.step}; default ${spec.default}]`;
+    const range = el("input", { type: "range", min: String(spec.min), max: String(spec.max), step: String(spec.step), "aria-label": spec.name });
+    const number = el("input", { type: "number", min: String(spec.min), max: String(spec.max), step: String(spec.step), "aria-label": `${spec.name} value` });
+    const reset = el("button", { class: "mini", title: `reset to the default, ${spec.default}`, text: "↺" });
+    const message = el("div", { class: "param-message", "data-testid": `param-message-${spec.name}` });
+    const root = el(
+      "div",
+      { class: "param", "data-testid": `param-${spec.name}`, "data-name": spec.name, title },
+      el("label", { class: "param-name", text: spec.name }),
+      range,
+      number,
+      el("span", { class: "unit", text: spec.unit || "" }),
+      el("span", { class: "default", text: `def ${spec.default}` }),
+      reset,
+      message,
+    );
+    const row: Row = { spec, root, range, number, message, editing: false, timer: undefined };
+    this.rows.set(spec.name, row);
+    this.show(row, spec.value);
+    range.addEventListener("input", () => {
+      row.editing = true;
+      number.value = range.value;
+      window.clearTimeout(row.timer);
+      // Debounced: a drag sends a change every 120 ms, not one per pixel.
+      row.timer = window.setTimeout(() => void this.apply(row, Number(range.value)), 120);
+    });
+    range.addEventListener("change", () => {
+      window.clearTimeout(row.timer);
+      void this.apply(row, Number(range.value));
+    });
+    number.addEventListener("focus", () => (row.editing = true));
+    number.addEventListener("change", () => void this.apply(row, number.valueAsNumber));
+    number.addEventListener("blur", () => (row.editing = false));
+    reset.addEventListener("click", () => void this.apply(row, spec.default));
+    return root;
+  }
+
+  private show(row: Row, value: number): void {
+    row.spec.value = value;
+    row.range.value = String(value);
+    row.number.value = String(value);
+    row.root.classList.toggle("changed", value !== row.spec.default);
+  }
+
+  private async apply(row: Row, value: number): Promise<void> {
+    const name = row.spec.name;
+    if (!Number.isFinite(value)) {
+      this.refuse(row, `${name}: enter a number`);
+      return;
+    }
+    try {
+      const out = await this.api.send<{ params: ParamSpec[] }>("PUT", "/api/params", { [name]: value });
+      row.message.textContent = "";
+      row.root.classList.remove("refused");
+      this.update(out.params, true);
+      feedback(`${name} = ${value} (applies on the next tick)`, true);
+      void this.poll();
+    } catch (error) {
+      this.refuse(row, error instanceof ApiError ? error.message : String(error));
+    } finally {
+      row.editing = false;
+    }
+  }
+
+  private refuse(row: Row, message: string): void {
+    row.message.textContent = `refused: ${message}`;
+    row.root.classList.add("refused");
+    this.show(row, row.spec.value); // back to the value the server holds
+    feedback(`refused: ${message}`, false);
+  }
+
+  /** Show the server's values (skipping a control the operator is using, unless forced). */
+  update(params: ParamSpec[], force = false): void {
+    for (const spec of params) {
+      const row = this.rows.get(spec.name);
+      if (row && (force || !row.editing)) this.show(row, spec.value);
+    }
+  }
+
+  filter(text: string): void {
+    const needle = text.trim().toLowerCase();
+    for (const row of this.rows.values()) {
+      const hit = !needle || row.spec.name.includes(needle) || row.spec.help.toLowerCase().includes(needle) || row.spec.group.includes(needle);
+      row.root.hidden = !hit;
+    }
+    for (const group of this.root.querySelectorAll<HTMLDetailsElement>("details")) {
+      const any = [...group.querySelectorAll<HTMLElement>(".param")].some((r) => !r.hidden);
+      group.hidden = !any;
+      if (needle && any) group.open = true;
+    }
+  }
+
+  setEnabled(on: boolean): void {
+    this.enabled = on;
+    for (const row of this.rows.values()) {
+      for (const input of row.root.querySelectorAll<HTMLInputElement | HTMLButtonElement>("input, button")) input.disabled = !on;
+    }
+  }
+
+  async resetAll(): Promise<void> {
+    try {
+      const out = await this.api.send<{ params: ParamSpec[] }>("POST", "/api/params/reset");
+      this.update(out.params, true);
+      feedback("every parameter back to its default", true);
+      void this.poll();
+    } catch (error) {
+      feedback(`reset refused: ${String(error instanceof Error ? error.message : error)}`, false);
+    }
+  }
+
+  /** New change-log entries (and the values, when something changed anywhere). */
+  async poll(): Promise<void> {
+    if (this.polling) return;
+    this.polling = true;
+    try {
+      const log = await this.api.get<{ rev: number; entries: LogEntry[] }>(`/api/params/log?since=${this.rev}`);
+      if (log.entries.length > 0 || log.rev < this.rev) {
+        for (const entry of log.entries) this.logList.prepend(this.logItem(entry));
+        while (this.logList.children.length > 100) this.logList.lastElementChild?.remove();
+        this.rev = log.rev;
+        const params = await this.api.get<{ params: ParamSpec[] }>("/api/params");
+        this.update(params.params);
+      }
+    } catch {
+      // the connection line reports an unreachable console
+    } finally {
+      this.polling = false;
+    }
+  }
+
+  private logItem(entry: LogEntry): HTMLElement {
+    const when = new Date(Date.now() - entry.age_s * 1000).toLocaleTimeString();
+    const names = Object.entries(entry.changes);
+    const text = names.length
+      ? names.map(([name, [old, value]]) => `${name} ${old} → ${value}`).join(", ")
+      : "no change";
+    return el("li", { "data-testid": "change-log-entry" }, el("time", { text: when }), el("b", { text: entry.by }), el("span", { text }));
+  }
+}
+
+export class Presets {
+  constructor(
+    private readonly api: Api,
+    private readonly select: HTMLSelectElement,
+    private readonly onLoaded: (params: ParamSpec[]) => void,
+  ) {}
+
+  async refresh(): Promise<void> {
+    const out = await this.api.get<{ presets: string[] }>("/api/presets");
+    const current = this.select.value;
+    this.select.replaceChildren(...out.presets.map((name) => el("option", { value: name, text: name })));
+    if (out.presets.includes(current)) this.select.value = current;
+  }
+
+  async save(name: string): Promise<void> {
+    try {
+      await this.api.send("PUT", `/api/presets/${encodeURIComponent(name)}`);
+      await this.refresh();
+      this.select.value = name;
+      feedback(`preset ${name} saved`, true);
+    } catch (error) {
+      feedback(`preset not saved: ${error instanceof Error ? error.message : String(error)}`, false);
+    }
+  }
+
+  async load(name: string): Promise<void> {
+    if (!name) {
+      feedback("choose a preset to load", false);
+      return;
+    }
+    try {
+      const out = await this.api.send<{ params: ParamSpec[] }>("POST", `/api/presets/${encodeURIComponent(name)}/load`);
+      this.onLoaded(out.params);
+      feedback(`preset ${name} loaded`, true);
+    } catch (error) {
+      feedback(`preset not loaded: ${error instanceof Error ? error.message : String(error)}`, false);
+    }
+  }
+}
