@@ -94,7 +94,8 @@ def _frame_to_radio_p99_us(
 
 def _loop_rate(seconds: float, clients: int) -> float:
     """The live loop's rate (Hz) on a real server while ``clients`` viewers read the stream."""
-    app = create_app(ConsoleSettings(token="bench-token-0123", record=None))
+    # No viser view: it would print its banner into the JSON on stdout.
+    app = create_app(ConsoleSettings(token="bench-token-0123", record=None, viser_port=-1))
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))
     port = sock.getsockname()[1]
