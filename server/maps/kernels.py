@@ -180,7 +180,8 @@ def shadow(out: Bools, j: int, count: npt.NDArray[np.int32], xs: F64, ys: F64, g
            bx: float, by: float, ox: float, oy: float, radius: float) -> None:  # fmt: skip
     """Mark in out[j] the cells an occluder hides from the ball (and count them), testing only
     inside its wedge: the cone from the ball tangent to the occluder's circle, a band of cells
-    per column (or row)."""
+    per column (or row), widened by a cell each way. Only the band's bounds are approximate; every
+    cell in it gets the reference's exact test, so the result is the reference's."""
     ny, nx = out.shape[1], out.shape[2]
     wx, wy = ox - bx, oy - by
     d = math.sqrt(wx * wx + wy * wy)
@@ -203,30 +204,32 @@ def shadow(out: Bools, j: int, count: npt.NDArray[np.int32], xs: F64, ys: F64, g
     reach2 = reach * reach
     if abs(wx) >= abs(wy):  # the wedge opens along x: a band of rows in each column beyond
         sign = 1.0 if wx > 0 else -1.0
+        slope1, slope2, per_row = t1y / t1x, t2y / t2x, 1.0 / grid[3]
         for ix in range(nx):
             s = xs[ix] - bx
             if s * sign <= -grid[2]:
                 continue
-            y1, y2 = by + s * t1y / t1x, by + s * t2y / t2x
+            y1, y2 = by + s * slope1, by + s * slope2
             if s * s + max((y1 - by) ** 2, (y2 - by) ** 2) < reach2:
                 continue  # every cell of this band is nearer the ball than the occluder's edge
-            iy0 = max(0, math.floor((min(y1, y2) - grid[1]) / grid[3]) - 1)
-            iy1 = min(ny - 1, math.floor((max(y1, y2) - grid[1]) / grid[3]) + 1)
+            iy0 = max(0, math.floor((min(y1, y2) - grid[1]) * per_row) - 1)
+            iy1 = min(ny - 1, math.floor((max(y1, y2) - grid[1]) * per_row) + 1)
             for iy in range(iy0, iy1 + 1):
                 if _occludes(xs, ys, ix, iy, bx, by, wx, wy, r2):
                     out[j, iy, ix] = True
                     count[iy, ix] += 1
     else:  # the wedge opens along y: a band of columns in each row beyond
         sign = 1.0 if wy > 0 else -1.0
+        slope1, slope2, per_column = t1x / t1y, t2x / t2y, 1.0 / grid[2]
         for iy in range(ny):
             s = ys[iy] - by
             if s * sign <= -grid[3]:
                 continue
-            x1, x2 = bx + s * t1x / t1y, bx + s * t2x / t2y
+            x1, x2 = bx + s * slope1, bx + s * slope2
             if s * s + max((x1 - bx) ** 2, (x2 - bx) ** 2) < reach2:
                 continue
-            ix0 = max(0, math.floor((min(x1, x2) - grid[0]) / grid[2]) - 1)
-            ix1 = min(nx - 1, math.floor((max(x1, x2) - grid[0]) / grid[2]) + 1)
+            ix0 = max(0, math.floor((min(x1, x2) - grid[0]) * per_column) - 1)
+            ix1 = min(nx - 1, math.floor((max(x1, x2) - grid[0]) * per_column) + 1)
             for ix in range(ix0, ix1 + 1):
                 if _occludes(xs, ys, ix, iy, bx, by, wx, wy, r2):
                     out[j, iy, ix] = True
