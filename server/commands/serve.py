@@ -49,6 +49,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--initial", default=None, metavar="FILE.json", help="start world for ids")
     parser.add_argument("--opponents", default=None, choices=LAYOUTS, help="simulated opposition")
     parser.add_argument("--seed", type=int, default=None, help="simulator seed")
+    parser.add_argument(
+        "--presets", default=None, metavar="DIR", help="parameter presets folder (presets)"
+    )
+    parser.add_argument(
+        "--calibrations",
+        default=None,
+        metavar="DIR",
+        help="folder the calibration page saves to (calibrations)",
+    )
+    parser.add_argument(
+        "--viser-port",
+        type=int,
+        default=None,
+        metavar="N",
+        help="port of the 3D view on 127.0.0.1 (default 8080; 0: any free; -1: none)",
+    )
 
 
 class _Server(uvicorn.Server):
@@ -103,6 +119,9 @@ def run(args: argparse.Namespace) -> int:
         initial=None if args.initial is None else Path(args.initial),
         opponents=args.opponents,
         seed=args.seed,
+        presets=None if args.presets is None else Path(args.presets),
+        calibrations=None if args.calibrations is None else Path(args.calibrations),
+        viser_port=args.viser_port,
     )
     if args.no_record:
         settings = settings.model_copy(update={"record": None})

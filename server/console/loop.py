@@ -18,6 +18,9 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, Protocol
 
+import numpy as np
+import numpy.typing as npt
+
 from server.console.sources import LoopSource, SimRadio, SimSource
 from server.console.timings import StageStats, StageTimings
 from server.maps.params import PARAM_SPECS, Params
@@ -241,6 +244,9 @@ class MatchLoop:
         self._thread: threading.Thread | None = None
         self._tick_events: list[LoopEvent] = []
         self._last_result: VisionResult | None = None
+        self.latest_image: npt.NDArray[np.uint8] | None = None
+        """The newest camera image, by reference (sources hand out a new array per frame), for
+        the calibration page; it is encoded only when asked for."""
         self.param_log: deque[ParamChange] = deque(maxlen=PARAM_LOG_KEPT)
         self.param_rev = 0
 
@@ -282,6 +288,21 @@ class MatchLoop:
         if self.recorder is not None:
             self.recorder.record_params(self.clock.now_ns(), params, changes, by)
         self._event("params", f"{by}: {', '.join(sorted(changes)) or 'all to defaults'}")
+
+    @property
+    def calibration(self) -> Calibration:
+        return self.pipeline.calibration
+
+    def apply_pipeline(self, pipeline: VisionPipeline, by: str) -> None:
+        """Use ``pipeline`` (built outside the loop for a new calibration or colour profile)
+        from now on, keeping the tracks; call in the loop's thread."""
+        old = self.pipeline.calibration
+        if pipeline.calibration.image_size != old.image_size:
+            w, h = old.image_size
+            raise ValueError(f"calibration is for another image size: this camera is {w}x{h}")
+        pipeline.tracker = self.pipeline.tracker
+        self.pipeline = pipeline
+        self._event("calibration", by)
 
     # --- match control (run in the loop thread through ``call``) ---------------------------------
 
@@ -464,6 +485,8 @@ class MatchLoop:
             frame = self.source.read()
         except Exception as error:  # a driver fault is a missing frame, not the end
             return CapturedFrame(-1, self.clock.now_ns(), None, f"capture failed: {error}")
+        if frame is not None and frame.image is not None:
+            self.latest_image = frame.image
         if frame is None and not self._v.source_ended:
             self._v.source_ended = True
             self._event("source_ended", self.source.name)

@@ -44,6 +44,8 @@ class ConsoleSettings(BaseSettings):
     fresh_frames_to_resume: int = Field(5, ge=1, le=1000)
     presets: Path = Path("presets")
     """Folder for named parameter presets (JSON files) saved from the dashboard."""
+    calibrations: Path = Path("calibrations")
+    """Folder for camera calibrations (versioned JSON) saved from the calibration page."""
     viser_port: int = Field(8080, ge=-1, le=65535)
     """Port of the viser 3D view on 127.0.0.1 (0: any free port; -1: no 3D view)."""
     allowed_origins: tuple[str, ...] = ()

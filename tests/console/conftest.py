@@ -21,9 +21,13 @@ def recordings(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def client(recordings: Path) -> Iterator[TestClient]:
     """The real app (simulator source, sim radio, recording on) with its lifespan running."""
-    app = create_app(
-        ConsoleSettings(token=TOKEN, record=recordings, presets=recordings / "presets")
+    settings = ConsoleSettings(
+        token=TOKEN,
+        record=recordings,
+        presets=recordings / "presets",
+        calibrations=recordings / "calibrations",
     )
+    app = create_app(settings)
     with TestClient(app) as test_client:
         yield test_client
 

@@ -23,7 +23,13 @@ EXAMPLES = {schemathesis.GenerationMode.POSITIVE: 80, schemathesis.GenerationMod
 
 
 def test_no_input_makes_the_server_fail(tmp_path: Path) -> None:
-    app = create_app(ConsoleSettings(token=TOKEN, record=None, presets=tmp_path / "presets"))
+    console_settings = ConsoleSettings(
+        token=TOKEN,
+        record=None,
+        presets=tmp_path / "presets",
+        calibrations=tmp_path / "calibrations",
+    )
+    app = create_app(console_settings)
     ran: list[tuple[str, int]] = []
     with ServerThread(app) as server:
         schema = schemathesis.openapi.from_url(f"{server.base_url}/openapi.json")

@@ -54,7 +54,10 @@ class Dashboard:
 @pytest.fixture(scope="session")
 def dashboard(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Dashboard]:
     presets = tmp_path_factory.mktemp("presets")
-    settings = ConsoleSettings(token=TOKEN, record=None, presets=presets, viser_port=0)
+    calibrations = tmp_path_factory.mktemp("calibrations")
+    settings = ConsoleSettings(
+        token=TOKEN, record=None, presets=presets, calibrations=calibrations, viser_port=0
+    )
     with ServerThread(create_app(settings)) as server:
         board = Dashboard(server)
         yield board
