@@ -1,7 +1,16 @@
 # MAPS Console: the live console on the built-in simulator (docker compose up), or on hardware
-# (docker compose --profile hardware up hardware). No build step beyond pip.
-FROM python:3.12-slim
+# (docker compose --profile hardware up hardware).
 
+# Stage 1: the dashboard's TypeScript, compiled with the packages pinned by web/package-lock.json.
+FROM node:20-slim AS web
+WORKDIR /web
+COPY web/package.json web/package-lock.json web/tsconfig.json ./
+RUN npm ci --no-audit --no-fund --loglevel=error
+COPY web/src ./src
+RUN npm run build && npm prune --omit=dev
+
+# Stage 2: the console (Python 3.11, the version requirements.lock was resolved for).
+FROM python:3.11-slim
 WORKDIR /app
 ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 NUMBA_CACHE_DIR=/tmp/numba-cache
 
@@ -10,6 +19,9 @@ RUN pip install --no-cache-dir --disable-pip-version-check -r requirements.lock
 COPY server ./server
 COPY benchmarks ./benchmarks
 COPY web ./web
+# The compiled page and the front-end packages it imports (d3-contour) from the first stage.
+COPY --from=web /web/dist ./web/dist
+COPY --from=web /web/node_modules ./web/node_modules
 RUN pip install --no-cache-dir --disable-pip-version-check --no-deps --no-build-isolation -e . \
     && mkdir -p /app/recordings
 

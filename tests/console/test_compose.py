@@ -90,3 +90,9 @@ def test_the_dockerfile_matches_the_cli_and_the_compose_file(compose: dict[str, 
     for path in ("server", "web", "requirements.lock", "pyproject.toml"):
         assert (ROOT / path).exists()
     assert any("requirements.lock" in line for line in lines if line.startswith("RUN "))
+    # The dashboard is compiled from the locked npm packages, and the image gets the result.
+    assert any("npm ci" in line and "npm run build" not in line for line in lines)
+    assert any("npm run build" in line for line in lines if line.startswith("RUN "))
+    assert any(line.startswith("COPY --from=") and "web/dist" in line for line in lines)
+    ignored = (ROOT / ".dockerignore").read_text().split()
+    assert {".venv", "web/node_modules", ".git"} <= set(ignored)
