@@ -15,18 +15,27 @@ from collections import deque
 from collections.abc import Callable
 from concurrent.futures import Future
 from dataclasses import dataclass, field
-from enum import StrEnum
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+from server.console.clock import Clock, MonotonicClock
 from server.console.sources import LoopSource, SimRadio, SimSource
-from server.console.timings import StageStats, StageTimings
+from server.console.ticks import (
+    LoopEvent,
+    ParamChange,
+    Publisher,
+    RunState,
+    SimStatus,
+    Tick,
+    TickRecorder,
+    VisionHealth,
+)
+from server.console.timings import StageTimings
 from server.maps.params import PARAM_SPECS, Params
 from server.maps.planner import Inspection, Planner
 from server.radio.interface import RadioLink
-from server.radio.stats import RadioStats
 from server.sim.engine import control_arm_plan
 from server.vision.calibration import Calibration
 from server.vision.identify import Detections
@@ -40,147 +49,6 @@ HALT_REPEAT_NS = 100_000_000
 """While the robots must stand still, HALT_ALL goes out again every 100 ms (a radio is lossy)."""
 EVENTS_KEPT = 20
 PARAM_LOG_KEPT = 200
-
-
-@dataclass(frozen=True, slots=True)
-class ParamChange:
-    """One applied parameter change, for the dashboard's change log."""
-
-    rev: int
-    t_ns: int
-    by: str
-    changes: dict[str, tuple[float, float]]
-    """name -> (old, new)"""
-
-
-class Clock(Protocol):
-    """The loop's time: a monotonic clock in production, a manual one in tests."""
-
-    def now_ns(self) -> int: ...
-    def wait_until(self, t_ns: int, stop: threading.Event) -> None:
-        """Return at ``t_ns`` or as soon as ``stop`` is set."""
-        ...
-
-
-class MonotonicClock:
-    def now_ns(self) -> int:
-        return time.monotonic_ns()
-
-    def wait_until(self, t_ns: int, stop: threading.Event) -> None:
-        delay_ns = t_ns - time.monotonic_ns()
-        if delay_ns > 0:
-            stop.wait(delay_ns / 1e9)
-
-
-class ManualClock:
-    """Time moves only when told; ``wait_until`` jumps to the deadline."""
-
-    def __init__(self, start_ns: int = 0) -> None:
-        self.t_ns = start_ns
-
-    def now_ns(self) -> int:
-        return self.t_ns
-
-    def advance(self, dt_ns: int) -> None:
-        self.t_ns += dt_ns
-
-    def wait_until(self, t_ns: int, stop: threading.Event) -> None:
-        self.t_ns = max(self.t_ns, t_ns)
-
-
-class RunState(StrEnum):
-    RUNNING = "running"
-    PAUSED = "paused"
-    """Simulator frozen (or, on hardware, the robots held); ``start`` resumes."""
-    HALTED = "halted"
-    """The operator stopped every robot; the world goes on; ``start`` resumes."""
-
-
-@dataclass(frozen=True, slots=True)
-class VisionHealth:
-    status: str
-    error: str | None
-    detect_us: float
-    home_seen: int
-    ball_seen: bool
-    stale: bool
-    fresh_frames: int
-    """Fresh frames since vision went stale (the robots move again at ``fresh_to_resume``)."""
-    frame_errors: int
-    source_ended: bool
-
-    def as_dict(self) -> dict[str, Any]:
-        return {
-            "status": self.status,
-            "error": self.error,
-            "detect_us": round(self.detect_us, 1),
-            "home_seen": self.home_seen,
-            "ball_seen": self.ball_seen,
-            "stale": self.stale,
-            "fresh_frames": self.fresh_frames,
-            "frame_errors": self.frame_errors,
-            "source_ended": self.source_ended,
-        }
-
-
-@dataclass(frozen=True, slots=True)
-class SimStatus:
-    paused: bool
-    speed: float
-    opponents: str
-    failed: tuple[int, ...]
-    clock_s: float
-    goals_for: int
-    goals_against: int
-    holding: bool
-    truth: WorldState
-
-
-@dataclass(frozen=True, slots=True)
-class LoopEvent:
-    t_ns: int
-    kind: str
-    detail: str = ""
-
-    def as_dict(self) -> dict[str, Any]:
-        return {"t_ns": self.t_ns, "kind": self.kind, "detail": self.detail}
-
-
-@dataclass(frozen=True, slots=True)
-class Tick:
-    """What one tick produced: the live frame every client and the recorder see."""
-
-    seq: int
-    t_ns: int
-    world: WorldState
-    plan: Plan | None
-    sent: bool
-    """Whether this tick's plan went to the radio (False while halted, paused or stale)."""
-    state: RunState
-    coordination: bool
-    vision: VisionHealth
-    timings: dict[str, StageStats]
-    loop_hz: float
-    radio: RadioStats
-    params: Params
-    sim: SimStatus | None = None
-    fields: Inspection | None = None
-    events: tuple[LoopEvent, ...] = ()
-    """Events of this tick only."""
-    radio_tx: bytes = b""
-    """The bytes that went on the (simulated) air this tick, when the link shows them."""
-
-
-class Publisher(Protocol):
-    def publish(self, tick: Tick) -> None: ...
-    def wants_fields(self) -> bool: ...
-
-
-class TickRecorder(Protocol):
-    def record_tick(self, tick: Tick) -> None: ...
-    def record_params(
-        self, t_ns: int, params: Params, changes: dict[str, float], by: str
-    ) -> None: ...
 
 
 @dataclass

@@ -22,7 +22,7 @@ from mcap.writer import CompressionType, Writer
 
 from server import __version__
 from server.console import topics
-from server.console.loop import Tick
+from server.console.ticks import Tick
 from server.maps.params import Params
 from server.radio.frame import encode, frame_from_plan
 from server.snapshot import plan_to_dict, world_to_dict

@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 import orjson
 
-from server.console.loop import Tick
+from server.console.ticks import Tick
 from server.maps.fields import WorkingField
 from server.maps.planner import Inspection
 

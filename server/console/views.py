@@ -6,9 +6,9 @@ import time
 
 from server import __version__
 from server.console import schemas
-from server.console.loop import SimStatus, Tick
 from server.console.runtime import Console
 from server.console.stream import FIELD_KINDS, PER_ROBOT, PROTOCOL_VERSION
+from server.console.ticks import SimStatus, Tick
 from server.maps.params import params_schema
 from server.maps.planner import inspect_fields
 from server.snapshot import FIELD_KEYS, plan_to_dict, world_to_dict

@@ -8,8 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from server.console.loop import ManualClock, MatchLoop, RunState, Tick
+from server.console.clock import ManualClock
+from server.console.loop import MatchLoop
 from server.console.sources import SimRadio, SimSource
+from server.console.ticks import RunState, Tick
 from server.maps.params import Params
 from server.radio.link import SerialLink
 from server.vision.sources import CapturedFrame

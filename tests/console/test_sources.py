@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from server.cli import main
-from server.console.loop import ManualClock, MatchLoop
+from server.console.clock import ManualClock
+from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
 from server.console.sources import CameraSource, SimSource, open_source, parse_source
 from server.errors import UserError

@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from server.console.loop import ManualClock, MatchLoop, Tick
+from server.console.clock import ManualClock
+from server.console.loop import MatchLoop
 from server.console.sources import SimRadio, SimSource
 from server.console.stream import (
     Broadcaster,
@@ -20,6 +21,7 @@ from server.console.stream import (
     parse_field_key,
     quantise,
 )
+from server.console.ticks import Tick
 
 
 class _Wanting:
