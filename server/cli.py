@@ -26,6 +26,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("radio", "radio frame v1 on a serial port: send a demo stream, listen, decode"),
     ("vision", "the vision pipeline on recorded frames; prints detections per frame"),
     ("serve", "the live console: match loop, API and dashboard (default: the simulator)"),
+    ("recordings", "the match recordings on disk: list, info, recover"),
 )
 
 
