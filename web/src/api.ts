@@ -85,3 +85,23 @@ export function el<K extends keyof HTMLElementTagNameMap>(
   for (const child of children) node.append(child);
   return node;
 }
+
+/** The element with this id; a page without it is a bug, so this throws. */
+export function $(id: string): HTMLElement {
+  const node = document.getElementById(id);
+  if (!node) throw new Error(`the page has no #${id}`);
+  return node;
+}
+
+/** The operator's token: from the link (then removed from the address bar and kept for this
+ * tab), or the one kept earlier; null for a viewer. */
+export function takeToken(): string | null {
+  const url = new URL(window.location.href);
+  const given = url.searchParams.get("token");
+  if (given) {
+    sessionStorage.setItem("maps-token", given);
+    url.searchParams.delete("token"); // keep it out of the address bar and screenshots
+    history.replaceState(null, "", url.toString());
+  }
+  return given ?? sessionStorage.getItem("maps-token");
+}

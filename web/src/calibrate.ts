@@ -1,7 +1,7 @@
 // The vision calibration page: the camera image (raw or with vision's classes painted on),
 // click-to-sample colours into the profile, clicked field points for the homography, apply, save.
 
-import { Api, el, feedback } from "./api.js";
+import { $, Api, el, feedback, takeToken } from "./api.js";
 
 interface ColourInfo {
   name: string;
@@ -38,23 +38,6 @@ interface Clicked {
 
 const PATCH = 2; // a click samples the (2 * PATCH + 1)^2 pixels around it
 const REFRESH_MS = 400;
-
-function $(id: string): HTMLElement {
-  const node = document.getElementById(id);
-  if (!node) throw new Error(`missing #${id}`);
-  return node;
-}
-
-function takeToken(): string | null {
-  const url = new URL(window.location.href);
-  const given = url.searchParams.get("token");
-  if (given) {
-    sessionStorage.setItem("maps-token", given);
-    url.searchParams.delete("token"); // keep it out of the address bar and screenshots
-    history.replaceState(null, "", url.toString());
-  }
-  return given ?? sessionStorage.getItem("maps-token");
-}
 
 const api = new Api(takeToken());
 const canvas = $("calib-canvas") as HTMLCanvasElement;

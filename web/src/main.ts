@@ -1,30 +1,13 @@
 // The dashboard: the live stream (with automatic reconnect) into the field view, overlays,
 // hover probe, health and timing; the weight, preset and match controls over the REST API.
 
-import { Api, el, feedback } from "./api.js";
+import { $, Api, el, feedback, takeToken } from "./api.js";
 import { MatchControls } from "./controls.js";
 import { FieldPainter } from "./field_view.js";
 import { cellOf, type FieldSpec, toCanvas, toField } from "./geometry.js";
 import { Overlays, buildPicker } from "./overlays.js";
 import { ParamsPanel, Presets } from "./params.js";
 import { type FrameBody, type Hello, type ParamSpec, decodeFrame, parseKey } from "./protocol.js";
-
-function $(id: string): HTMLElement {
-  const node = document.getElementById(id);
-  if (!node) throw new Error(`the page has no #${id}`);
-  return node;
-}
-
-function takeToken(): string | null {
-  const url = new URL(window.location.href);
-  const given = url.searchParams.get("token");
-  if (given) {
-    sessionStorage.setItem("maps-token", given);
-    url.searchParams.delete("token"); // keep it out of the address bar and screenshots
-    history.replaceState(null, "", url.toString());
-  }
-  return given ?? sessionStorage.getItem("maps-token");
-}
 
 interface FieldDetail {
   key: string;
