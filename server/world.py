@@ -1,15 +1,16 @@
 """World and plan values shared by vision, the planner, the radio and the simulator.
 
 A ``WorldState`` is what the overhead camera saw (after tracking); a ``Plan`` is what MAPS tells
-each robot. Both are frozen: stages hand new values on, never mutate old ones. Frames and units
+each robot. Both are immutable: stages hand new values on, never mutate old ones. Frames and units
 follow docs/conventions.md (metres, radians, field frame with +x to the opponent goal).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import StrEnum
+from typing import NamedTuple
 
 from server.field import DEFAULT_FIELD, FieldSpec
 
@@ -119,9 +120,11 @@ class WorldState:
         return next((robot for robot in self.home if robot.id == robot_id), None)
 
 
-@dataclass(frozen=True, slots=True)
-class RobotPlan:
-    """One robot's command. For ``halt`` the target is where the robot stands."""
+class RobotPlan(NamedTuple):
+    """One robot's command. For ``halt`` the target is where the robot stands.
+
+    Immutable like the other values, but a NamedTuple rather than a frozen dataclass: the planner
+    builds one per robot every frame, and a NamedTuple is about three times cheaper to build."""
 
     id: int
     role: Role
@@ -130,13 +133,14 @@ class RobotPlan:
     target_y_m: float
 
 
-@dataclass(frozen=True, slots=True)
-class Plan:
+class Plan(NamedTuple):
+    """The team's commands for one frame (a NamedTuple, like RobotPlan: built every frame)."""
+
     mode: Mode
     kicker: int | None
     robots: tuple[RobotPlan, ...]
     elapsed_us: float = 0.0
-    notes: tuple[str, ...] = field(default=())
+    notes: tuple[str, ...] = ()
     """Why the plan is degraded, if it is ("ball unseen: holding formation")."""
 
     def for_robot(self, robot_id: int) -> RobotPlan | None:

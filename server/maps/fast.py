@@ -15,10 +15,11 @@ import numpy.typing as npt
 
 from server.field import FieldSpec, Grid64
 from server.maps import elements as el
-from server.maps import kernels
+from server.maps import kernels, kernels_plan
 from server.maps.fields import intercept_towards_home_goal, keep_out_of_goal_area
+from server.maps.goalie import APPROACHING_SPEED_MPS, ROBOT_HALF_WIDTH_M
 from server.maps.params import Params
-from server.world import Mode, Role, WorldState
+from server.world import Ball, Command, Mode, RobotPlan, Role, WorldState
 
 Point = tuple[float, float]
 F64 = npt.NDArray[np.float64]
@@ -70,6 +71,88 @@ def _static(spec: FieldSpec, params: Params) -> tuple[F64, F64, Grid64, Grid64, 
         grid,
         weights,
     )
+
+
+FrameStatic = tuple[F64, F64, Grid64, Grid64, F64, F64, F64]
+_last_static: list[tuple[FieldSpec, Params, FrameStatic]] = []
+"""The last parameter set's arrays, found by identity: a match plans with one parameter set for
+many frames, and hashing a Params every frame costs more than the rest of the look-up."""
+
+
+def _frame_static(spec: FieldSpec, params: Params) -> FrameStatic:
+    """``_static`` and ``_control`` in one look-up, for the hot path."""
+    if _last_static and _last_static[0][0] is spec and _last_static[0][1] is params:
+        return _last_static[0][2]
+    found = (*_static(spec, params), _control(spec, params))
+    _last_static[:] = [(spec, params, found)]
+    return found
+
+
+@lru_cache(maxsize=16)
+def _control(spec: FieldSpec, params: Params) -> F64:
+    """Algorithm 1's thresholds for ``kernels_plan`` (its C_* indices give the order)."""
+    return np.array(
+        [
+            params.kicker_hysteresis_m,
+            params.control_gain_margin_m,
+            params.control_lose_margin_m,
+            params.goal_area_depth_m,
+            params.goal_area_half_width_m,
+            params.mark_distance_m,
+            params.goalie_depth_m,
+            spec.half_length_m,
+            spec.half_width_m,
+            max(spec.goal_width_m / 2.0 - ROBOT_HALF_WIDTH_M, 0.0),
+            APPROACHING_SPEED_MPS,
+        ],
+        dtype=np.float64,
+    )
+
+
+_COMMANDS = (Command.HALT, Command.GOTO, Command.KICK)
+_MODES = (Mode.ATTACK, Mode.DEFEND)
+_GOALIE = el.ROLE_ORDER.index(Role.GOALIE)
+
+
+def plan_frame(
+    world: WorldState,
+    ball: Ball,
+    params: Params,
+    previous_mode: Mode | None,
+    previous_kicker: int | None,
+) -> tuple[tuple[RobotPlan, ...], int | None, Mode]:
+    """Algorithm 1 for a frame with the ball seen, in one kernel call: every robot's plan (world
+    order), the kicker and the mode."""
+    xs, ys, base, masks, grid, weights, control = _frame_static(world.field, params)
+    home = world.home
+    rows: list[float] = []
+    for robot in home:
+        rows += (robot.x_m, robot.y_m, _ROLE_INDEX[robot.role], robot.id)
+    for opponent in world.opponents:
+        rows += (opponent.x_m, opponent.y_m, -1.0, -1.0)
+    out, kicker, mode = kernels_plan.algorithm1(
+        xs,
+        ys,
+        grid,
+        base,
+        masks,
+        np.array(rows, dtype=np.float64).reshape(-1, 4),
+        len(home),
+        _GOALIE,
+        ball.x_m,
+        ball.y_m,
+        ball.vx_mps,
+        ball.vy_mps,
+        -1 if previous_kicker is None else previous_kicker,
+        -1 if previous_mode is None else _MODES.index(previous_mode),
+        weights,
+        control,
+    )
+    robots = tuple(
+        RobotPlan(robot.id, robot.role, _COMMANDS[int(row[0])], row[1], row[2])
+        for robot, row in zip(home, out.tolist(), strict=True)
+    )
+    return robots, (None if kicker < 0 else int(kicker)), _MODES[mode]
 
 
 _NO_TOTALS = np.zeros((1, 1, 1))

@@ -175,7 +175,7 @@ def intercept_towards_home_goal(spec: FieldSpec, point: Point, params: Params) -
     centre, never closer to the goal than the goal area."""
     goal_x_m, goal_y_m = spec.home_goal_m
     dx, dy = goal_x_m - point[0], goal_y_m - point[1]
-    distance_m = math.hypot(dx, dy)
+    distance_m = math.sqrt(dx * dx + dy * dy)
     step_m = min(params.mark_distance_m, distance_m)
     if distance_m > 0:
         point = (point[0] + dx / distance_m * step_m, point[1] + dy / distance_m * step_m)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from server.field import FieldSpec
 from server.maps import fast
@@ -40,9 +41,8 @@ FORMATION: dict[Role, tuple[float, float]] = {
 }
 
 
-@dataclass(frozen=True, slots=True)
-class PlannerMemory:
-    """What the planner carries from one frame to the next."""
+class PlannerMemory(NamedTuple):
+    """What the planner carries from one frame to the next (a NamedTuple: built every frame)."""
 
     mode: Mode | None = None
     kicker: int | None = None
@@ -61,8 +61,7 @@ class Inspection:
     defend_goto: dict[int, WorkingField] = field(default_factory=dict)
 
 
-@dataclass(frozen=True, slots=True)
-class PlanResult:
+class PlanResult(NamedTuple):
     plan: Plan
     memory: PlannerMemory
     fields: Inspection | None = None
@@ -83,6 +82,14 @@ def plan_step(
     """
     start_ns = time.perf_counter_ns()
     memory = memory or _NO_MEMORY
+    if use_fast and world.ball is not None:
+        # The whole frame in one kernel call, proven equal to the reference below.
+        robots, kicker, mode = fast.plan_frame(
+            world, world.ball, params, memory.mode, memory.kicker
+        )
+        plan = Plan(mode, kicker, robots, (time.perf_counter_ns() - start_ns) / 1000.0)
+        fields = inspect_fields(world, params) if inspect else None
+        return PlanResult(plan, PlannerMemory(mode, kicker), fields)
     spec = world.field
     goalie: HomeRobot | None = None
     field_robots: list[HomeRobot] = []
@@ -105,11 +112,8 @@ def plan_step(
 
     ball = (world.ball.x_m, world.ball.y_m)
     kicker, mode = decide(ball, field_robots, world.opponents, memory.mode, memory.kicker, params)
-    if use_fast:
-        kick_target, goto_targets = fast.plan_targets(world, ball, params, kicker, mode)
-    else:
-        others = [robot for robot in field_robots if robot.id != kicker]
-        kick_target, goto_targets = _reference_targets(world, ball, params, kicker, others, mode)
+    others = [robot for robot in field_robots if robot.id != kicker]
+    kick_target, goto_targets = _reference_targets(world, ball, params, kicker, others, mode)
     for robot in field_robots:
         if robot.id == kicker:
             plans[kicker] = RobotPlan(kicker, robot.role, Command.KICK, *kick_target)
