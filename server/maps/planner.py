@@ -27,7 +27,7 @@ from server.maps.fields import (
 )
 from server.maps.goalie import goalie_plan
 from server.maps.params import DEFAULT_PARAMS, Params
-from server.world import Command, HomeRobot, Mode, Plan, RobotPlan, Role, WorldState
+from server.world import Ball, Command, HomeRobot, Mode, Opponent, Plan, RobotPlan, Role, WorldState
 
 Point = tuple[float, float]
 
@@ -182,8 +182,6 @@ def inspect_fields(world: WorldState, params: Params) -> Inspection:
 def warm_up(params: Params = DEFAULT_PARAMS) -> None:
     """Compile (or load from numba's cache) every fast-path kernel by planning a small world in
     attack and in defence, so a match loop's first tick is as fast as the rest."""
-    from server.world import Ball, Opponent  # noqa: PLC0415  (only needed here)
-
     home = (
         HomeRobot(0, -1.2, 0.0, 0.0, Role.GOALIE),
         HomeRobot(1, -0.2, 0.0, 0.0, Role.CENTRE),
