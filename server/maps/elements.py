@@ -53,35 +53,28 @@ def base_field(spec: FieldSpec, params: Params) -> Grid64:
     return field
 
 
+@lru_cache(maxsize=128)
 def personal_region(spec: FieldSpec, centre: Point, height: float, radius_m: float) -> Grid64:
     """Robot's personal region: a cone of ``height`` at ``centre`` falling to 0 at ``radius_m``.
 
-    Positive heights repel, negative heights attract (§3.4, "Robot's Personal Regions")."""
-    return personal_regions(spec, [centre], height, radius_m)
+    Positive heights repel, negative heights attract (§3.4, "Robot's Personal Regions").
+    Memoised (read-only): every focal robot of a frame adds the same regions of the others."""
+    x_m, y_m = spec.cell_centres()
+    dx = x_m - centre[0]
+    dy = y_m - centre[1]
+    cone: Grid64 = height * np.maximum(0.0, 1.0 - np.sqrt(dx * dx + dy * dy) / radius_m)
+    cone.setflags(write=False)
+    return cone
 
 
 def personal_regions(
     spec: FieldSpec, centres: Sequence[Point], height: float, radius_m: float
 ) -> Grid64:
     """The personal regions of several robots, added one robot at a time (in the given order)."""
-    return add_in_order(spec, personal_region_each(spec, centres, height, radius_m))
+    return add_in_order(spec, [personal_region(spec, c, height, radius_m) for c in centres])
 
 
-def personal_region_each(
-    spec: FieldSpec, centres: Sequence[Point], height: float, radius_m: float
-) -> npt.NDArray[np.float64]:
-    """One personal region per centre, shape (n, ny, nx)."""
-    x_m, y_m = spec.cell_centres()
-    at = np.asarray(centres, dtype=np.float64).reshape(-1, 1, 1, 2)
-    dx = x_m - at[..., 0]
-    dy = y_m - at[..., 1]
-    cones: npt.NDArray[np.float64] = height * np.maximum(
-        0.0, 1.0 - np.sqrt(dx * dx + dy * dy) / radius_m
-    )
-    return cones
-
-
-def add_in_order(spec: FieldSpec, grids: Sequence[Grid64] | npt.NDArray[np.float64]) -> Grid64:
+def add_in_order(spec: FieldSpec, grids: Sequence[Grid64]) -> Grid64:
     """The sum of several grids, added one at a time from zero (the order fixes the rounding)."""
     total = np.zeros(spec.shape, dtype=np.float64)
     for grid in grids:
@@ -115,38 +108,39 @@ def occluded_from_ball(
 ) -> BoolGrid:
     """Cells whose line of sight to the ball passes within ``radius_m`` of an occluder: the
     cells at and beyond each occluder, seen from the ball."""
-    shadows = shadows_from_ball(spec, ball, occluders, radius_m)
-    occluded: BoolGrid = np.logical_or.reduce(shadows, axis=0)
+    occluded: BoolGrid = np.zeros(spec.shape, dtype=np.bool_)
+    for occluder in occluders:
+        occluded = occluded | shadow_from_ball(spec, ball, occluder, radius_m)
     return occluded
 
 
-def shadows_from_ball(
-    spec: FieldSpec, ball: Point, occluders: Sequence[Point], radius_m: float
-) -> npt.NDArray[np.bool_]:
-    """Each occluder's shadow, shape (n, ny, nx): cells whose segment to the ball passes within
-    ``radius_m`` of that occluder."""
+@lru_cache(maxsize=128)
+def shadow_from_ball(spec: FieldSpec, ball: Point, occluder: Point, radius_m: float) -> BoolGrid:
+    """One occluder's shadow: the cells whose segment to the ball passes within ``radius_m`` of
+    it. Memoised (read-only), like the personal regions."""
     x_m, y_m = spec.cell_centres()
     to_cell_x = x_m - ball[0]
     to_cell_y = y_m - ball[1]
     length2 = to_cell_x * to_cell_x + to_cell_y * to_cell_y
     safe_length2 = np.where(length2 > 0.0, length2, 1.0)
-    occ = np.asarray(occluders, dtype=np.float64).reshape(-1, 1, 1, 2)
-    to_occ_x = occ[..., 0] - ball[0]
-    to_occ_y = occ[..., 1] - ball[1]
+    to_occ_x = occluder[0] - ball[0]
+    to_occ_y = occluder[1] - ball[1]
     # The point of the segment ball->cell nearest the occluder, as a fraction along it.
     along = (to_occ_x * to_cell_x + to_occ_y * to_cell_y) / safe_length2
     along = np.where(length2 > 0.0, np.minimum(np.maximum(along, 0.0), 1.0), 0.0)
     miss_x = along * to_cell_x - to_occ_x
     miss_y = along * to_cell_y - to_occ_y
-    shadows: npt.NDArray[np.bool_] = miss_x * miss_x + miss_y * miss_y < radius_m * radius_m
-    return shadows
+    shadow: BoolGrid = miss_x * miss_x + miss_y * miss_y < radius_m * radius_m
+    shadow.setflags(write=False)
+    return shadow
 
 
 def clear_path_to_ball(
     spec: FieldSpec, ball: Point, occluders: Sequence[Point], height: float, radius_m: float
 ) -> Grid64:
     """Clear path to the ball (Figure 4): a plateau of ``height`` on every occluded cell."""
-    return np.where(occluded_from_ball(spec, ball, occluders, radius_m), height, 0.0)
+    plateau: Grid64 = np.where(occluded_from_ball(spec, ball, occluders, radius_m), height, 0.0)
+    return plateau
 
 
 def distance_from(spec: FieldSpec, focal: Point, slope_per_m: float) -> Grid64:

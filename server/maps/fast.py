@@ -17,7 +17,7 @@ from server.field import FieldSpec, Grid64
 from server.maps import elements as el
 from server.maps import kernels, kernels_plan
 from server.maps.fields import intercept_towards_home_goal, keep_out_of_goal_area
-from server.maps.goalie import APPROACHING_SPEED_MPS, ROBOT_HALF_WIDTH_M
+from server.maps.kernel_args import kernel_arrays
 from server.maps.params import Params
 from server.world import Ball, Command, Mode, RobotPlan, Role, WorldState
 
@@ -35,34 +35,19 @@ def _centre_lists(spec: FieldSpec) -> tuple[list[float], list[float]]:
     return x_m[0, :].tolist(), y_m[:, 0].tolist()
 
 
+FrameStatic = tuple[F64, F64, Grid64, Grid64, F64, F64, F64]
+
+
 @lru_cache(maxsize=16)
-def _static(spec: FieldSpec, params: Params) -> tuple[F64, F64, Grid64, Grid64, F64, F64]:
-    """Everything fixed for a parameter set: cell centres, the base field, every role's mask,
-    the grid geometry and the kernel's weights."""
+def _static(spec: FieldSpec, params: Params) -> FrameStatic:
+    """Everything fixed for a field and parameter set: cell centres, the base field, every
+    role's mask, the grid geometry, and the kernels' weight and control arrays."""
     x_m, y_m = spec.cell_centres()
     masks = np.stack([el.position_mask(spec, role, params) for role in el.ROLE_ORDER])
     grid = np.array(
         [-spec.half_length_m, -spec.half_width_m, spec.cell_w_m, spec.cell_h_m], dtype=np.float64
     )
-    weights = np.array(
-        [
-            params.kick_opponent_height,
-            params.kick_opponent_radius_m,
-            params.kick_continuation_gain,
-            params.kick_dish_slope_per_m,
-            params.attack_robot_height,
-            params.attack_robot_radius_m,
-            params.clear_path_height,
-            params.clear_path_radius_m,
-            params.attack_dish_slope_per_m,
-            params.defend_opponent_height,
-            params.defend_opponent_radius_m,
-            -params.defend_home_height,
-            params.defend_home_radius_m,
-            -params.defend_dish_slope_per_m,
-        ],
-        dtype=np.float64,
-    )
+    weights, control = kernel_arrays(spec, params)
     return (
         np.ascontiguousarray(x_m[0, :]),
         np.ascontiguousarray(y_m[:, 0]),
@@ -70,43 +55,22 @@ def _static(spec: FieldSpec, params: Params) -> tuple[F64, F64, Grid64, Grid64, 
         masks,
         grid,
         weights,
+        control,
     )
 
 
-FrameStatic = tuple[F64, F64, Grid64, Grid64, F64, F64, F64]
 _last_static: list[tuple[FieldSpec, Params, FrameStatic]] = []
 """The last parameter set's arrays, found by identity: a match plans with one parameter set for
 many frames, and hashing a Params every frame costs more than the rest of the look-up."""
 
 
 def _frame_static(spec: FieldSpec, params: Params) -> FrameStatic:
-    """``_static`` and ``_control`` in one look-up, for the hot path."""
+    """``_static`` for the hot path, the last parameter set found by identity first."""
     if _last_static and _last_static[0][0] is spec and _last_static[0][1] is params:
         return _last_static[0][2]
-    found = (*_static(spec, params), _control(spec, params))
+    found = _static(spec, params)
     _last_static[:] = [(spec, params, found)]
     return found
-
-
-@lru_cache(maxsize=16)
-def _control(spec: FieldSpec, params: Params) -> F64:
-    """Algorithm 1's thresholds for ``kernels_plan`` (its C_* indices give the order)."""
-    return np.array(
-        [
-            params.kicker_hysteresis_m,
-            params.control_gain_margin_m,
-            params.control_lose_margin_m,
-            params.goal_area_depth_m,
-            params.goal_area_half_width_m,
-            params.mark_distance_m,
-            params.goalie_depth_m,
-            spec.half_length_m,
-            spec.half_width_m,
-            max(spec.goal_width_m / 2.0 - ROBOT_HALF_WIDTH_M, 0.0),
-            APPROACHING_SPEED_MPS,
-        ],
-        dtype=np.float64,
-    )
 
 
 _COMMANDS = (Command.HALT, Command.GOTO, Command.KICK)
@@ -174,7 +138,7 @@ def plan_targets(
     spec = world.field
     if totals is not None and totals.shape != (1 + _goto_count(world, kicker), *spec.shape):
         raise ValueError(f"totals must be shaped (1 + go-to robots, ny, nx), got {totals.shape}")
-    xs, ys, base, masks, grid, weights = _static(spec, params)
+    xs, ys, base, masks, grid, weights, _ = _static(spec, params)
     home = world.home
     points = np.array(
         [(r.x_m, r.y_m) for r in home] + [(o.x_m, o.y_m) for o in world.opponents],

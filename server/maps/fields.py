@@ -10,10 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import StrEnum
-from functools import lru_cache
 
 import numpy as np
-import numpy.typing as npt
 
 from server.field import FieldSpec, Grid64
 from server.maps import elements as el
@@ -91,20 +89,24 @@ def attack_goto_field(
 ) -> WorkingField:
     """Algorithm 3: set base field; add each other robot's personal region; add the focal robot's
     field-position mask; apply clear path to the ball; add the distance from the focal robot;
-    select the lowest cell.
-
-    Every robot's region and shadow is the same whoever the focal robot is, so they are computed
-    once per world (``_attack_layers``) and each focal robot takes all but its own."""
+    select the lowest cell."""
     spec = world.field
-    cones, shadows = _attack_layers(world, ball, params)
-    mine = next(i for i, robot in enumerate(world.home) if robot.id == focal.id)
-    theirs = [j for j in range(len(cones)) if j != mine]
-    occluded = np.logical_or.reduce(shadows[theirs], axis=0)
+    others = _other_home(world, focal) + _opponents(world)
     parts: list[tuple[str, Grid64]] = [
         ("base field", el.base_field(spec, params)),
-        ("robot regions", el.add_in_order(spec, cones[theirs])),
+        (
+            "robot regions",
+            el.personal_regions(
+                spec, others, params.attack_robot_height, params.attack_robot_radius_m
+            ),
+        ),
         ("position mask", el.position_mask(spec, focal.role, params)),
-        ("clear path to ball", np.where(occluded, params.clear_path_height, 0.0)),
+        (
+            "clear path to ball",
+            el.clear_path_to_ball(
+                spec, ball, others, params.clear_path_height, params.clear_path_radius_m
+            ),
+        ),
         (
             "distance from robot",
             el.distance_from(spec, (focal.x_m, focal.y_m), params.attack_dish_slope_per_m),
@@ -113,38 +115,34 @@ def attack_goto_field(
     return _add_up(FieldKind.ATTACK_GOTO, parts, "min")
 
 
-@lru_cache(maxsize=4)
-def _attack_layers(
-    world: WorldState, ball: Point, params: Params
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
-    """Each robot's personal region and its shadow from the ball (home robots, then opponents)."""
-    spec = world.field
-    robots = [(r.x_m, r.y_m) for r in world.home] + [(o.x_m, o.y_m) for o in world.opponents]
-    cones = el.personal_region_each(
-        spec, robots, params.attack_robot_height, params.attack_robot_radius_m
-    )
-    shadows = el.shadows_from_ball(spec, ball, robots, params.clear_path_radius_m)
-    cones.setflags(write=False)
-    shadows.setflags(write=False)
-    return cones, shadows
-
-
 def defend_goto_field(world: WorldState, focal: HomeRobot, params: Params) -> WorkingField:
     """Algorithm 4: set base field; add each opposition robot's personal region; add a large
     negative personal region for each other home robot; add the negative distance from the focal
     robot; select the highest cell (the intercept towards the home goal is taken after).
 
     The focal robot's own region is left out: with it, a robot marking an opponent would repel
-    itself from its own mark and oscillate (docs/planner.md). As in attack, the regions are
-    computed once per world."""
+    itself from its own mark and oscillate (docs/planner.md)."""
     spec = world.field
-    opponent_regions, home_cones = _defend_layers(world, params)
-    mine = next(i for i, robot in enumerate(world.home) if robot.id == focal.id)
-    theirs = [j for j in range(len(home_cones)) if j != mine]
     parts: list[tuple[str, Grid64]] = [
         ("base field", el.base_field(spec, params)),
-        ("opponent regions", opponent_regions),
-        ("home regions", el.add_in_order(spec, home_cones[theirs])),
+        (
+            "opponent regions",
+            el.personal_regions(
+                spec,
+                _opponents(world),
+                params.defend_opponent_height,
+                params.defend_opponent_radius_m,
+            ),
+        ),
+        (
+            "home regions",
+            el.personal_regions(
+                spec,
+                _other_home(world, focal),
+                -params.defend_home_height,
+                params.defend_home_radius_m,
+            ),
+        ),
         (
             "distance from robot",
             el.distance_from(spec, (focal.x_m, focal.y_m), -params.defend_dish_slope_per_m),
@@ -153,21 +151,12 @@ def defend_goto_field(world: WorldState, focal: HomeRobot, params: Params) -> Wo
     return _add_up(FieldKind.DEFEND_GOTO, parts, "max")
 
 
-@lru_cache(maxsize=4)
-def _defend_layers(world: WorldState, params: Params) -> tuple[Grid64, npt.NDArray[np.float64]]:
-    """The opponents' regions (summed) and each home robot's negative region."""
-    spec = world.field
-    opponents = [(opp.x_m, opp.y_m) for opp in world.opponents]
-    home = [(robot.x_m, robot.y_m) for robot in world.home]
-    opponent_regions = el.personal_regions(
-        spec, opponents, params.defend_opponent_height, params.defend_opponent_radius_m
-    )
-    home_cones = el.personal_region_each(
-        spec, home, -params.defend_home_height, params.defend_home_radius_m
-    )
-    opponent_regions.setflags(write=False)
-    home_cones.setflags(write=False)
-    return opponent_regions, home_cones
+def _other_home(world: WorldState, focal: HomeRobot) -> list[Point]:
+    return [(r.x_m, r.y_m) for r in world.home if r.id != focal.id]
+
+
+def _opponents(world: WorldState) -> list[Point]:
+    return [(opp.x_m, opp.y_m) for opp in world.opponents]
 
 
 def intercept_towards_home_goal(spec: FieldSpec, point: Point, params: Params) -> Point:

@@ -15,6 +15,23 @@ import numba as nb
 import numpy as np
 import numpy.typing as npt
 
+from server.maps.kernel_args import (
+    W_ATTACK_DISH_SLOPE,
+    W_ATTACK_ROBOT_HEIGHT,
+    W_ATTACK_ROBOT_RADIUS,
+    W_CLEAR_PATH_HEIGHT,
+    W_CLEAR_PATH_RADIUS,
+    W_DEFEND_DISH_SLOPE,
+    W_DEFEND_HOME_HEIGHT,
+    W_DEFEND_HOME_RADIUS,
+    W_DEFEND_OPPONENT_HEIGHT,
+    W_DEFEND_OPPONENT_RADIUS,
+    W_KICK_CONTINUATION_GAIN,
+    W_KICK_DISH_SLOPE,
+    W_KICK_OPPONENT_HEIGHT,
+    W_KICK_OPPONENT_RADIUS,
+)
+
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
 Bools = npt.NDArray[np.bool_]
@@ -137,7 +154,16 @@ def kick_to(
     """Algorithm 2's lowest cell: base + opponent regions, high value continuation from the
     ball, then the distance from the ball."""
     ny, nx = base.shape
-    values, boxes = cones(xs, ys, grid, opponents, 0, opponents.shape[0], w[0], w[1])
+    values, boxes = cones(
+        xs,
+        ys,
+        grid,
+        opponents,
+        0,
+        opponents.shape[0],
+        w[W_KICK_OPPONENT_HEIGHT],
+        w[W_KICK_OPPONENT_RADIUS],
+    )
     so_far = np.zeros((ny, nx))
     for j in range(opponents.shape[0]):
         add_cone(so_far, values, boxes, j)
@@ -145,7 +171,7 @@ def kick_to(
         for ix in range(nx):
             so_far[iy, ix] = base[iy, ix] + so_far[iy, ix]
     running = running_max(so_far, fiy, fix)
-    gain, slope = w[2], w[3]
+    gain, slope = w[W_KICK_CONTINUATION_GAIN], w[W_KICK_DISH_SLOPE]
     best, best_iy, best_ix = math.inf, 0, 0
     for iy in range(ny):
         dy = ys[iy] - by
@@ -256,13 +282,27 @@ def attack_goto(
     """Algorithm 3's lowest cell for each focal robot (rows 1.. of ``cells``)."""
     ny, nx = base.shape
     n = points.shape[0]
-    values, boxes = cones(xs, ys, grid, points, 0, n, w[4], w[5])
+    values, boxes = cones(
+        xs, ys, grid, points, 0, n, w[W_ATTACK_ROBOT_HEIGHT], w[W_ATTACK_ROBOT_RADIUS]
+    )
     shadows = np.zeros((n, ny, nx), dtype=np.bool_)
     count = np.zeros((ny, nx), dtype=np.int32)
     for j in range(n):
-        shadow(shadows, j, count, xs, ys, grid, bx, by, points[j, 0], points[j, 1], w[7])
+        shadow(
+            shadows,
+            j,
+            count,
+            xs,
+            ys,
+            grid,
+            bx,
+            by,
+            points[j, 0],
+            points[j, 1],
+            w[W_CLEAR_PATH_RADIUS],
+        )
     regions = np.zeros((ny, nx))
-    path_height, slope = w[6], w[8]
+    path_height, slope = w[W_CLEAR_PATH_HEIGHT], w[W_ATTACK_DISH_SLOPE]
     for f in range(focal.shape[0]):
         i = focal[f]
         for j in range(n):
@@ -318,16 +358,20 @@ def defend_goto(
     """Algorithm 4's highest cell for each focal robot (rows 1.. of ``cells``)."""
     ny, nx = base.shape
     n = points.shape[0]
-    opp_values, opp_boxes = cones(xs, ys, grid, points, n_home, n, w[9], w[10])
+    opp_values, opp_boxes = cones(
+        xs, ys, grid, points, n_home, n, w[W_DEFEND_OPPONENT_HEIGHT], w[W_DEFEND_OPPONENT_RADIUS]
+    )
     with_opponents = np.zeros((ny, nx))
     for j in range(n - n_home):
         add_cone(with_opponents, opp_values, opp_boxes, j)
     for iy in range(ny):
         for ix in range(nx):
             with_opponents[iy, ix] = base[iy, ix] + with_opponents[iy, ix]
-    values, boxes = cones(xs, ys, grid, points, 0, n_home, w[11], w[12])
+    values, boxes = cones(
+        xs, ys, grid, points, 0, n_home, w[W_DEFEND_HOME_HEIGHT], w[W_DEFEND_HOME_RADIUS]
+    )
     regions = np.zeros((ny, nx))
-    slope = w[13]
+    slope = w[W_DEFEND_DISH_SLOPE]
     for f in range(focal.shape[0]):
         i = focal[f]
         for j in range(n_home):

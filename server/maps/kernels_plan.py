@@ -14,24 +14,23 @@ import math
 import numba as nb
 import numpy as np
 
+from server.maps.kernel_args import (
+    C_APPROACHING,
+    C_AREA_DEPTH,
+    C_AREA_HALF_WIDTH,
+    C_GAIN,
+    C_GOAL_REACH,
+    C_GOALIE_DEPTH,
+    C_HALF_LENGTH,
+    C_HALF_WIDTH,
+    C_KICKER_HYSTERESIS,
+    C_LOSE,
+    C_MARK,
+)
 from server.maps.kernels import F64, plan_cells
 
 HALT, GOTO, KICK = 0, 1, 2
 ATTACK, DEFEND = 0, 1
-# Indices into the control array built by server.maps.fast._static.
-(
-    C_KICKER_HYSTERESIS,
-    C_GAIN,
-    C_LOSE,
-    C_AREA_DEPTH,
-    C_AREA_HALF_WIDTH,
-    C_MARK,
-    C_GOALIE_DEPTH,
-    C_HALF_LENGTH,
-    C_HALF_WIDTH,
-    C_GOAL_REACH,
-    C_APPROACHING,
-) = range(11)
 
 
 @nb.njit(cache=True)
