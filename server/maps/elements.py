@@ -144,8 +144,23 @@ def clear_path_to_ball(
 
 
 def distance_from(spec: FieldSpec, focal: Point, slope_per_m: float) -> Grid64:
-    """Distance from current position (Figure 5): a dish, lowest (0) at the focal point."""
+    """The distance from a point, times a slope: a cone, lowest (0) there. Action selection
+    reads it at unit slope, in metres."""
     return slope_per_m * _distance_from(spec, focal)
+
+
+def dish(spec: FieldSpec, focal: Point, per_m2: float) -> Grid64:
+    """Distance from current position (Figure 5): "a field-wide virtual dish", lowest (0) at the
+    focal point and rising with the square of the distance.
+
+    A bowl rather than a cone, so that against the base field's linear ramp the best distance
+    (ramp slope / (2 * per_m2)) moves smoothly with either weight; a cone against a ramp is all
+    or nothing at equal slopes (docs/planner.md, "No weight is a cliff")."""
+    x_m, y_m = spec.cell_centres()
+    dx = x_m - focal[0]
+    dy = y_m - focal[1]
+    bowl: Grid64 = per_m2 * (dx * dx + dy * dy)
+    return bowl
 
 
 def high_value_continuation(field: Grid64, spec: FieldSpec, focal: Point, gain: float) -> Grid64:

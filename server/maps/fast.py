@@ -16,9 +16,10 @@ import numpy.typing as npt
 from server.field import FieldSpec, Grid64
 from server.maps import elements as el
 from server.maps import kernels, kernels_plan
-from server.maps.fields import intercept_towards_home_goal, keep_out_of_goal_area
+from server.maps.goalie import goalie_plan
 from server.maps.kernel_args import kernel_arrays
 from server.maps.params import Params
+from server.maps.team import first_placed
 from server.world import Ball, Command, Mode, RobotPlan, Role, WorldState
 
 Point = tuple[float, float]
@@ -27,12 +28,6 @@ I64 = npt.NDArray[np.int64]
 
 
 _ROLE_INDEX = {role: i for i, role in enumerate(el.ROLE_ORDER)}
-
-
-@lru_cache(maxsize=16)
-def _centre_lists(spec: FieldSpec) -> tuple[list[float], list[float]]:
-    x_m, y_m = spec.cell_centres()
-    return x_m[0, :].tolist(), y_m[:, 0].tolist()
 
 
 FrameStatic = tuple[F64, F64, Grid64, Grid64, F64, F64, F64]
@@ -130,7 +125,8 @@ def plan_targets(
     mode: Mode,
     totals: Grid64 | None = None,
 ) -> tuple[Point, dict[int, Point]]:
-    """The kicker's kick-to target and every other field robot's go-to target.
+    """The kicker's kick-to target and every other field robot's go-to target, handed out in
+    turn as ``server.maps.team`` does (the goalie placed at its own target first).
 
     ``totals``, if given, must be shaped (1 + number of go-to robots, ny, nx): it receives the
     kick-to field and each go-to robot's field (in world order), for comparison with the
@@ -138,46 +134,38 @@ def plan_targets(
     spec = world.field
     if totals is not None and totals.shape != (1 + _goto_count(world, kicker), *spec.shape):
         raise ValueError(f"totals must be shaped (1 + go-to robots, ny, nx), got {totals.shape}")
-    xs, ys, base, masks, grid, weights, _ = _static(spec, params)
+    xs, ys, base, masks, grid, weights, control = _static(spec, params)
     home = world.home
     points = np.array(
         [(r.x_m, r.y_m) for r in home] + [(o.x_m, o.y_m) for o in world.opponents],
         dtype=np.float64,
     ).reshape(-1, 2)
+    goalie = next((r for r in home if r.role is Role.GOALIE), None)
+    goalie_plan_ = None if goalie is None else goalie_plan(spec, goalie, Ball(*ball), params)
+    placed_at = first_placed(ball, goalie_plan_, kicker)
+    placed = points[: len(home)].copy()
+    is_placed = np.zeros(len(home), dtype=np.bool_)
+    taken = np.zeros((len(home) + 1, 2))
+    for i, robot in enumerate(home):
+        if robot.id in placed_at:
+            placed[i] = placed_at[robot.id]
+            is_placed[i] = True
+    for n, point in enumerate(placed_at.values()):
+        taken[n] = point
     focal = [i for i, r in enumerate(home) if r.role is not Role.GOALIE and r.id != kicker]
     roles = [_ROLE_INDEX[home[i].role] for i in focal]
     focal_iy, focal_ix = spec.cell_of(*ball)
-    cells = kernels.plan_cells(
-        xs,
-        ys,
-        grid,
-        base,
-        masks,
-        points,
-        len(home),
-        np.array(focal, dtype=np.int64),
-        np.array(roles, dtype=np.int64),
-        ball[0],
-        ball[1],
-        focal_iy,
-        focal_ix,
-        kicker is not None,
-        mode is Mode.ATTACK,
-        weights,
-        _NO_TOTALS if totals is None else totals,
-        totals is not None,
-    )
-    x_list, y_list = _centre_lists(spec)
-    chosen = cells.tolist()
-    kick_target = (x_list[chosen[0][1]], y_list[chosen[0][0]])
-    targets: dict[int, Point] = {}
-    for n, i in enumerate(focal, start=1):
-        point = (x_list[chosen[n][1]], y_list[chosen[n][0]])
-        if mode is Mode.ATTACK:
-            targets[home[i].id] = keep_out_of_goal_area(spec, point, params)
-        else:
-            targets[home[i].id] = intercept_towards_home_goal(spec, point, params)
-    return kick_target, targets
+    kicker_at = next((i for i, r in enumerate(home) if r.id == kicker), -1)
+    _, targets = kernels.plan_cells(
+        xs, ys, grid, base, masks, points, len(home),
+        np.array(focal, dtype=np.int64), np.array(roles, dtype=np.int64),
+        ball[0], ball[1], focal_iy, focal_ix, kicker_at, mode is Mode.ATTACK,
+        placed, is_placed, taken, len(placed_at), weights, control,
+        _NO_TOTALS if totals is None else totals, totals is not None,
+    )  # fmt: skip
+    rows = targets.tolist()
+    goto = {home[i].id: (rows[n][0], rows[n][1]) for n, i in enumerate(focal, start=1)}
+    return (rows[0][0], rows[0][1]), goto
 
 
 def _goto_count(world: WorldState, kicker: int | None) -> int:

@@ -8,15 +8,17 @@ numpy reference; ``server.maps.fast`` computes the same totals and choices witho
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
+from functools import lru_cache
 
 import numpy as np
 
-from server.field import FieldSpec, Grid64
+from server.field import BoolGrid, FieldSpec, Grid64
 from server.maps import elements as el
 from server.maps.params import Params
-from server.world import HomeRobot, WorldState
+from server.world import HomeRobot, Mode, WorldState
 
 Point = tuple[float, float]
 
@@ -38,13 +40,23 @@ class WorkingField:
     """The selected cell (iy, ix): argmin, or argmax for defence; None for action selection."""
 
 
-def _add_up(kind: FieldKind, parts: list[tuple[str, Grid64]], pick: str) -> WorkingField:
+def _add_up(
+    kind: FieldKind,
+    parts: list[tuple[str, Grid64]],
+    pick: str,
+    free: BoolGrid | None = None,
+) -> WorkingField:
+    """The elements' sum and its chosen cell: the first lowest (``min``) or highest (``max``)
+    cell in [iy, ix] order among the ``free`` cells (all cells when none is free)."""
     total = parts[0][1].copy()
     for _, part in parts[1:]:
         total = total + part
     chosen: tuple[int, int] | None = None
     if pick != "none":
-        flat = int(np.argmin(total) if pick == "min" else np.argmax(total))
+        score = total if pick == "min" else -total
+        if free is not None and free.any():
+            score = np.where(free, score, np.inf)
+        flat = int(np.argmin(score))
         chosen = (flat // total.shape[1], flat % total.shape[1])
     return WorkingField(kind, total, tuple(parts), chosen)
 
@@ -61,7 +73,10 @@ def action_selection_field(spec: FieldSpec, ball: Point) -> WorkingField:
 
 def kick_to_field(world: WorldState, ball: Point, params: Params) -> WorkingField:
     """Algorithm 2: set base field; add each opposition robot's personal region; perform high
-    value continuation from the ball; add the distance from the ball; select the lowest cell."""
+    value continuation from the ball; add the distance from the ball; select the lowest cell.
+
+    The continuation carries the opponents' regions only, "from the object to the boundary"
+    (§3.4): the base field is not carried, so open rays are not raised (docs/planner.md)."""
     spec = world.field
     parts: list[tuple[str, Grid64]] = [("base field", el.base_field(spec, params))]
     opponents = [(opp.x_m, opp.y_m) for opp in world.opponents]
@@ -73,55 +88,73 @@ def kick_to_field(world: WorldState, ball: Point, params: Params) -> WorkingFiel
             ),
         )
     )
-    so_far = parts[0][1] + parts[1][1]
     parts.append(
         (
             "high value continuation",
-            el.high_value_continuation(so_far, spec, ball, params.kick_continuation_gain),
+            el.high_value_continuation(parts[1][1], spec, ball, params.kick_continuation_gain),
         )
     )
-    parts.append(("distance from ball", el.distance_from(spec, ball, params.kick_dish_slope_per_m)))
+    parts.append(("distance from ball", el.dish(spec, ball, params.kick_dish_per_m2)))
     return _add_up(FieldKind.KICK_TO, parts, "min")
 
 
 def attack_goto_field(
-    world: WorldState, ball: Point, focal: HomeRobot, params: Params
+    world: WorldState,
+    ball: Point,
+    focal: HomeRobot,
+    params: Params,
+    placed: Mapping[int, Point] | None = None,
+    kicker: int | None = None,
+    taken: Sequence[Point] = (),
 ) -> WorkingField:
     """Algorithm 3: set base field; add each other robot's personal region; add the focal robot's
     field-position mask; apply clear path to the ball; add the distance from the focal robot;
-    select the lowest cell."""
+    select the lowest cell.
+
+    ``placed`` puts a home robot's region at the target it was handed this frame instead of
+    where it stands; the ``kicker`` casts no shadow (it is the passer); the chosen cell's target
+    keeps ``target_spacing_m`` from every point in ``taken`` (docs/planner.md)."""
     spec = world.field
-    others = _other_home(world, focal) + _opponents(world)
+    regions_at = _home_points(world, focal, placed or {}) + _opponents(world)
+    occluders = _home_points(world, focal, {}, kicker) + _opponents(world)
     parts: list[tuple[str, Grid64]] = [
         ("base field", el.base_field(spec, params)),
         (
             "robot regions",
             el.personal_regions(
-                spec, others, params.attack_robot_height, params.attack_robot_radius_m
+                spec, regions_at, params.attack_robot_height, params.attack_robot_radius_m
             ),
         ),
         ("position mask", el.position_mask(spec, focal.role, params)),
         (
             "clear path to ball",
             el.clear_path_to_ball(
-                spec, ball, others, params.clear_path_height, params.clear_path_radius_m
+                spec, ball, occluders, params.clear_path_height, params.clear_path_radius_m
             ),
         ),
         (
             "distance from robot",
-            el.distance_from(spec, (focal.x_m, focal.y_m), params.attack_dish_slope_per_m),
+            el.dish(spec, (focal.x_m, focal.y_m), params.attack_dish_per_m2),
         ),
     ]
-    return _add_up(FieldKind.ATTACK_GOTO, parts, "min")
+    free = free_cells(spec, params, Mode.ATTACK, taken)
+    return _add_up(FieldKind.ATTACK_GOTO, parts, "min", free)
 
 
-def defend_goto_field(world: WorldState, focal: HomeRobot, params: Params) -> WorkingField:
+def defend_goto_field(
+    world: WorldState,
+    focal: HomeRobot,
+    params: Params,
+    placed: Mapping[int, Point] | None = None,
+    taken: Sequence[Point] = (),
+) -> WorkingField:
     """Algorithm 4: set base field; add each opposition robot's personal region; add a large
     negative personal region for each other home robot; add the negative distance from the focal
     robot; select the highest cell (the intercept towards the home goal is taken after).
 
     The focal robot's own region is left out: with it, a robot marking an opponent would repel
-    itself from its own mark and oscillate (docs/planner.md)."""
+    itself from its own mark and oscillate (docs/planner.md). ``placed`` and ``taken`` are as in
+    attack: a robot already handed a target marks from there."""
     spec = world.field
     parts: list[tuple[str, Grid64]] = [
         ("base field", el.base_field(spec, params)),
@@ -138,25 +171,76 @@ def defend_goto_field(world: WorldState, focal: HomeRobot, params: Params) -> Wo
             "home regions",
             el.personal_regions(
                 spec,
-                _other_home(world, focal),
+                _home_points(world, focal, placed or {}),
                 -params.defend_home_height,
                 params.defend_home_radius_m,
             ),
         ),
         (
             "distance from robot",
-            el.distance_from(spec, (focal.x_m, focal.y_m), -params.defend_dish_slope_per_m),
+            el.dish(spec, (focal.x_m, focal.y_m), -params.defend_dish_per_m2),
         ),
     ]
-    return _add_up(FieldKind.DEFEND_GOTO, parts, "max")
+    free = free_cells(spec, params, Mode.DEFEND, taken)
+    return _add_up(FieldKind.DEFEND_GOTO, parts, "max", free)
 
 
-def _other_home(world: WorldState, focal: HomeRobot) -> list[Point]:
-    return [(r.x_m, r.y_m) for r in world.home if r.id != focal.id]
+def _home_points(
+    world: WorldState, focal: HomeRobot, placed: Mapping[int, Point], skip: int | None = None
+) -> list[Point]:
+    """Every other home robot's point, in world order: its handed-out target if it has one."""
+    return [placed.get(r.id, (r.x_m, r.y_m)) for r in world.home if r.id not in (focal.id, skip)]
 
 
 def _opponents(world: WorldState) -> list[Point]:
     return [(opp.x_m, opp.y_m) for opp in world.opponents]
+
+
+def free_cells(
+    spec: FieldSpec, params: Params, mode: Mode, taken: Sequence[Point]
+) -> BoolGrid | None:
+    """The cells whose target (after the mode's intercept or goal-area rule) is at least
+    ``target_spacing_m`` from every taken point; None when nothing is taken."""
+    if not taken:
+        return None
+    x_m, y_m = cell_targets(spec, params, mode)
+    spacing2 = params.target_spacing_m * params.target_spacing_m
+    free: BoolGrid = np.ones(spec.shape, dtype=np.bool_)
+    for tx, ty in taken:
+        dx = x_m - tx
+        dy = y_m - ty
+        free &= ~(dx * dx + dy * dy < spacing2)
+    return free
+
+
+@lru_cache(maxsize=16)
+def cell_targets(spec: FieldSpec, params: Params, mode: Mode) -> tuple[Grid64, Grid64]:
+    """Every cell's target, as ``intercept_towards_home_goal`` (defence) or
+    ``keep_out_of_goal_area`` (attack) computes it for the cell's centre: the same float
+    operations, over the grid."""
+    x_m, y_m = spec.cell_centres()
+    if mode is Mode.DEFEND:
+        goal_x_m, goal_y_m = spec.home_goal_m
+        dx, dy = goal_x_m - x_m, goal_y_m - y_m
+        distance_m = np.sqrt(dx * dx + dy * dy)
+        step_m = np.minimum(params.mark_distance_m, distance_m)
+        safe_m = np.where(distance_m > 0, distance_m, 1.0)
+        x_m = np.where(distance_m > 0, x_m + dx / safe_m * step_m, x_m)
+        y_m = np.where(distance_m > 0, y_m + dy / safe_m * step_m, y_m)
+    area_x_m = -spec.half_length_m + params.goal_area_depth_m
+    inside = (x_m < area_x_m) & (np.abs(y_m) < params.goal_area_half_width_m)
+    targets = (np.where(inside, area_x_m, x_m), y_m.copy())
+    for grid in targets:
+        grid.setflags(write=False)
+    return targets
+
+
+def cell_target(spec: FieldSpec, cell: tuple[int, int], params: Params, mode: Mode) -> Point:
+    """The target of a chosen cell in this mode."""
+    centre = spec.centre_of(*cell)
+    if mode is Mode.DEFEND:
+        return intercept_towards_home_goal(spec, centre, params)
+    return keep_out_of_goal_area(spec, centre, params)
 
 
 def intercept_towards_home_goal(spec: FieldSpec, point: Point, params: Params) -> Point:

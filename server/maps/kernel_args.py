@@ -22,17 +22,17 @@ F64 = npt.NDArray[np.float64]
     W_KICK_OPPONENT_HEIGHT,
     W_KICK_OPPONENT_RADIUS,
     W_KICK_CONTINUATION_GAIN,
-    W_KICK_DISH_SLOPE,
+    W_KICK_DISH,
     W_ATTACK_ROBOT_HEIGHT,
     W_ATTACK_ROBOT_RADIUS,
     W_CLEAR_PATH_HEIGHT,
     W_CLEAR_PATH_RADIUS,
-    W_ATTACK_DISH_SLOPE,
+    W_ATTACK_DISH,
     W_DEFEND_OPPONENT_HEIGHT,
     W_DEFEND_OPPONENT_RADIUS,
     W_DEFEND_HOME_HEIGHT,  # negative: Algorithm 4's "large negative" region
     W_DEFEND_HOME_RADIUS,
-    W_DEFEND_DISH_SLOPE,  # negative: "the negative distance from current position"
+    W_DEFEND_DISH,  # negative: "the negative distance from current position"
     W_COUNT,
 ) = range(15)
 
@@ -49,8 +49,9 @@ F64 = npt.NDArray[np.float64]
     C_HALF_WIDTH,
     C_GOAL_REACH,
     C_APPROACHING,
+    C_SPACING,
     C_COUNT,
-) = range(12)
+) = range(13)
 
 
 def kernel_arrays(spec: FieldSpec, params: Params) -> tuple[F64, F64]:
@@ -59,17 +60,17 @@ def kernel_arrays(spec: FieldSpec, params: Params) -> tuple[F64, F64]:
     w[W_KICK_OPPONENT_HEIGHT] = params.kick_opponent_height
     w[W_KICK_OPPONENT_RADIUS] = params.kick_opponent_radius_m
     w[W_KICK_CONTINUATION_GAIN] = params.kick_continuation_gain
-    w[W_KICK_DISH_SLOPE] = params.kick_dish_slope_per_m
+    w[W_KICK_DISH] = params.kick_dish_per_m2
     w[W_ATTACK_ROBOT_HEIGHT] = params.attack_robot_height
     w[W_ATTACK_ROBOT_RADIUS] = params.attack_robot_radius_m
     w[W_CLEAR_PATH_HEIGHT] = params.clear_path_height
     w[W_CLEAR_PATH_RADIUS] = params.clear_path_radius_m
-    w[W_ATTACK_DISH_SLOPE] = params.attack_dish_slope_per_m
+    w[W_ATTACK_DISH] = params.attack_dish_per_m2
     w[W_DEFEND_OPPONENT_HEIGHT] = params.defend_opponent_height
     w[W_DEFEND_OPPONENT_RADIUS] = params.defend_opponent_radius_m
     w[W_DEFEND_HOME_HEIGHT] = -params.defend_home_height
     w[W_DEFEND_HOME_RADIUS] = params.defend_home_radius_m
-    w[W_DEFEND_DISH_SLOPE] = -params.defend_dish_slope_per_m
+    w[W_DEFEND_DISH] = -params.defend_dish_per_m2
     c = np.zeros(C_COUNT, dtype=np.float64)
     c[C_KICKER_HYSTERESIS] = params.kicker_hysteresis_m
     c[C_GAIN] = params.control_gain_margin_m
@@ -82,4 +83,5 @@ def kernel_arrays(spec: FieldSpec, params: Params) -> tuple[F64, F64]:
     c[C_HALF_WIDTH] = spec.half_width_m
     c[C_GOAL_REACH] = max(spec.goal_width_m / 2.0 - ROBOT_HALF_WIDTH_M, 0.0)
     c[C_APPROACHING] = APPROACHING_SPEED_MPS
+    c[C_SPACING] = params.target_spacing_m
     return w, c

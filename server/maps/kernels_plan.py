@@ -25,30 +25,12 @@ from server.maps.kernel_args import (
     C_HALF_WIDTH,
     C_KICKER_HYSTERESIS,
     C_LOSE,
-    C_MARK,
 )
-from server.maps.kernels import F64, plan_cells
+from server.maps.kernels import plan_cells
+from server.maps.kernels_elements import F64
 
 HALT, GOTO, KICK = 0, 1, 2
 ATTACK, DEFEND = 0, 1
-
-
-@nb.njit(cache=True)
-def _keep_out(x: float, y: float, c: F64) -> tuple[float, float]:
-    area_x = -c[C_HALF_LENGTH] + c[C_AREA_DEPTH]
-    if x < area_x and abs(y) < c[C_AREA_HALF_WIDTH]:
-        return area_x, y
-    return x, y
-
-
-@nb.njit(cache=True)
-def _intercept(x: float, y: float, c: F64) -> tuple[float, float]:
-    dx, dy = -c[C_HALF_LENGTH] - x, 0.0 - y
-    distance = math.sqrt(dx * dx + dy * dy)
-    step = min(c[C_MARK], distance)
-    if distance > 0:
-        x, y = x + dx / distance * step, y + dy / distance * step
-    return _keep_out(x, y, c)
 
 
 @nb.njit(cache=True)
@@ -82,8 +64,8 @@ def algorithm1(
     w: F64,
     c: F64,
 ) -> tuple[F64, int, int]:
-    """One frame: a row per home robot (command, target x, target y), the kicker's id (-1: none)
-    and the mode. ``table`` has a row per robot, home robots first:
+    """One frame: a row per home robot (command, target x, target y), the kicker's id (-1: none;
+    the goalie's when it clears) and the mode. ``table`` has a row per robot, home robots first:
     x, y, role index, id (opponents' last two unused). ``previous_*`` are -1 with no memory."""
     out = np.zeros((n_home, 3))
     points = table[:, :2].copy()
@@ -118,6 +100,29 @@ def algorithm1(
         mode = ATTACK if d_us < d_them - c[C_GAIN] else DEFEND
     else:
         mode = ATTACK if d_us <= d_them else DEFEND
+    # The goalie first: when it clears the ball from its area it is the one kicker, and the
+    # field robot nearest the ball supports instead (it may not enter the area).
+    placed = points[:n_home].copy()
+    is_placed = np.zeros(n_home, dtype=np.bool_)
+    taken = np.zeros((n_home + 1, 2))
+    n_taken = 0
+    plan_kicker = kicker
+    for i in range(n_home):
+        if roles[i] == goalie_role:
+            out[i, 0], out[i, 1], out[i, 2] = _goalie(bx, by, bvx, bvy, c)
+            if out[i, 0] == KICK:
+                kicker, kicker_at, plan_kicker = -1, -1, ids[i]
+                placed[i, 0], placed[i, 1] = bx, by
+            else:
+                placed[i, 0], placed[i, 1] = out[i, 1], out[i, 2]
+            is_placed[i] = True
+            taken[n_taken, 0], taken[n_taken, 1] = placed[i, 0], placed[i, 1]
+            n_taken += 1
+    if kicker_at >= 0:
+        placed[kicker_at, 0], placed[kicker_at, 1] = bx, by
+        is_placed[kicker_at] = True
+        taken[n_taken, 0], taken[n_taken, 1] = bx, by
+        n_taken += 1
     count = 0
     for i in range(n_home):
         if roles[i] != goalie_role and i != kicker_at:
@@ -130,21 +135,16 @@ def algorithm1(
             focal[count], focal_roles[count] = i, roles[i]
             count += 1
     no_totals = np.zeros((1, 1, 1))
-    cells = plan_cells(
+    _, targets = plan_cells(
         xs, ys, grid, base, masks, points, n_home, focal, focal_roles, bx, by, fiy, fix,
-        kicker >= 0, mode == ATTACK, w, no_totals, False,
+        kicker_at, mode == ATTACK, placed, is_placed, taken, n_taken, w, c, no_totals, False,
     )  # fmt: skip
-    for i in range(n_home):
-        if roles[i] == goalie_role:
-            out[i, 0], out[i, 1], out[i, 2] = _goalie(bx, by, bvx, bvy, c)
     if kicker_at >= 0:
-        out[kicker_at, 0], out[kicker_at, 1], out[kicker_at, 2] = (
-            KICK,
-            xs[cells[0, 1]],
-            ys[cells[0, 0]],
-        )
+        out[kicker_at, 0], out[kicker_at, 1], out[kicker_at, 2] = KICK, targets[0, 0], targets[0, 1]
     for f in range(focal.shape[0]):
-        x, y = xs[cells[f + 1, 1]], ys[cells[f + 1, 0]]
-        x, y = _keep_out(x, y, c) if mode == ATTACK else _intercept(x, y, c)
-        out[focal[f], 0], out[focal[f], 1], out[focal[f], 2] = GOTO, x, y
-    return out, kicker, mode
+        out[focal[f], 0], out[focal[f], 1], out[focal[f], 2] = (
+            GOTO,
+            targets[f + 1, 0],
+            targets[f + 1, 1],
+        )
+    return out, plan_kicker, mode

@@ -78,8 +78,14 @@ class Params:
     kick_continuation_gain: float = _p(
         1.0, "kick_to", 0, 3, 0.05, "", "weight of high value continuation from the ball"
     )
-    kick_dish_slope_per_m: float = _p(
-        8.0, "kick_to", 0, 100, 0.5, "u/m", "distance-from-ball dish slope in the kick-to field"
+    kick_dish_per_m2: float = _p(
+        3.0,
+        "kick_to",
+        0,
+        100,
+        0.5,
+        "u/m^2",
+        "distance-from-ball dish (per m squared), kick-to field",
     )
     # Attack go-to field (Algorithm 3).
     attack_robot_height: float = _p(
@@ -100,8 +106,8 @@ class Params:
     clear_path_radius_m: float = _p(
         0.09, "attack", 0.01, 0.5, 0.005, "m", "radius within which a robot blocks the line to ball"
     )
-    attack_dish_slope_per_m: float = _p(
-        14.0, "attack", 0, 100, 0.5, "u/m", "distance-from-robot dish slope in the attack field"
+    attack_dish_per_m2: float = _p(
+        20.0, "attack", 0, 100, 0.5, "u/m^2", "distance-from-robot dish (per m squared), attack"
     )
     # Defend go-to field (Algorithm 4); searched for its highest value.
     defend_opponent_height: float = _p(
@@ -116,8 +122,8 @@ class Params:
     defend_home_radius_m: float = _p(
         0.35, "defend", 0.05, 1.5, 0.01, "m", "radius of each other home robot's negative region"
     )
-    defend_dish_slope_per_m: float = _p(
-        20.0, "defend", 0, 100, 0.5, "u/m", "negative distance-from-robot slope in defence"
+    defend_dish_per_m2: float = _p(
+        12.0, "defend", 0, 100, 0.5, "u/m^2", "negative distance-from-robot dish (per m squared)"
     )
     mark_distance_m: float = _p(
         0.22, "defend", 0.05, 1.0, 0.01, "m", "how far in front of the marked point, towards goal"
@@ -131,6 +137,10 @@ class Params:
     )
     kicker_hysteresis_m: float = _p(
         0.05, "control", 0, 0.5, 0.01, "m", "a new kicker must be this much nearer the ball"
+    )
+    # The team: targets handed out in turn keep apart.
+    target_spacing_m: float = _p(
+        0.15, "team", 0, 0.5, 0.01, "m", "no two targets nearer than this (a robot's width)"
     )
     # The goalie's own behaviour (excluded from MAPS).
     goalie_depth_m: float = _p(

@@ -21,12 +21,11 @@ from server.maps.fields import (
     action_selection_field,
     attack_goto_field,
     defend_goto_field,
-    intercept_towards_home_goal,
-    keep_out_of_goal_area,
     kick_to_field,
 )
 from server.maps.goalie import goalie_plan
 from server.maps.params import DEFAULT_PARAMS, Params
+from server.maps.team import first_placed, support_targets
 from server.world import Ball, Command, HomeRobot, Mode, Opponent, Plan, RobotPlan, Role, WorldState
 
 Point = tuple[float, float]
@@ -88,7 +87,7 @@ def plan_step(
             world, world.ball, params, memory.mode, memory.kicker
         )
         plan = Plan(mode, kicker, robots, (time.perf_counter_ns() - start_ns) / 1000.0)
-        fields = inspect_fields(world, params) if inspect else None
+        fields = inspect_fields(world, params, memory) if inspect else None
         return PlanResult(plan, PlannerMemory(mode, kicker), fields)
     spec = world.field
     goalie: HomeRobot | None = None
@@ -112,16 +111,30 @@ def plan_step(
 
     ball = (world.ball.x_m, world.ball.y_m)
     kicker, mode = decide(ball, field_robots, world.opponents, memory.mode, memory.kicker, params)
-    others = [robot for robot in field_robots if robot.id != kicker]
-    kick_target, goto_targets = _reference_targets(world, ball, params, kicker, others, mode)
-    for robot in field_robots:
-        if robot.id == kicker:
-            plans[kicker] = RobotPlan(kicker, robot.role, Command.KICK, *kick_target)
-        else:
-            plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, *goto_targets[robot.id])
-    plan = _finish(world, plans, mode, kicker, start_ns)
-    fields = inspect_fields(world, params) if inspect else None
-    return PlanResult(plan, PlannerMemory(mode, kicker), fields)
+    goalie_plan_ = plans[goalie.id] if goalie is not None else None
+    plan_kicker = kicker
+    if goalie_plan_ is not None and goalie_plan_.command is Command.KICK:
+        # One kicker: the goalie clears from its area, so no field robot is sent to the ball.
+        kicker, plan_kicker = None, goalie_plan_.id
+    if kicker is not None:
+        kick = kick_to_field(world, ball, params)
+        assert kick.chosen is not None
+        plans[kicker] = RobotPlan(
+            kicker, _role_of(world, kicker), Command.KICK, *spec.centre_of(*kick.chosen)
+        )
+    placed = first_placed(ball, goalie_plan_, kicker)
+    targets, _ = support_targets(world, ball, params, kicker, mode, placed)
+    for robot_id, target in targets.items():
+        plans[robot_id] = RobotPlan(robot_id, _role_of(world, robot_id), Command.GOTO, *target)
+    plan = _finish(world, plans, mode, plan_kicker, start_ns)
+    fields = inspect_fields(world, params, memory) if inspect else None
+    return PlanResult(plan, PlannerMemory(mode, plan_kicker), fields)
+
+
+def _role_of(world: WorldState, robot_id: int) -> Role:
+    robot = world.robot(robot_id)
+    assert robot is not None
+    return robot.role
 
 
 def _finish(
@@ -136,46 +149,43 @@ def formation_point(spec: FieldSpec, role: Role) -> Point:
     return (fx * spec.half_length_m, fy * spec.half_width_m)
 
 
-def _reference_targets(
-    world: WorldState,
-    ball: Point,
-    params: Params,
-    kicker: int | None,
-    others: list[HomeRobot],
-    mode: Mode,
-) -> tuple[Point, dict[int, Point]]:
-    spec = world.field
-    kick_target = (0.0, 0.0)
-    if kicker is not None:
-        kick = kick_to_field(world, ball, params)
-        assert kick.chosen is not None
-        kick_target = spec.centre_of(*kick.chosen)
-    targets: dict[int, Point] = {}
-    for robot in others:
-        if mode is Mode.ATTACK:
-            attack = attack_goto_field(world, ball, robot, params)
-            assert attack.chosen is not None
-            targets[robot.id] = keep_out_of_goal_area(spec, spec.centre_of(*attack.chosen), params)
-        else:
-            defend = defend_goto_field(world, robot, params)
-            assert defend.chosen is not None
-            marked = spec.centre_of(*defend.chosen)
-            targets[robot.id] = intercept_towards_home_goal(spec, marked, params)
-    return kick_target, targets
-
-
-def inspect_fields(world: WorldState, params: Params) -> Inspection:
-    """All four working fields for every field robot (attack and defence both), by the
-    reference, with the contribution of every element."""
+def inspect_fields(
+    world: WorldState, params: Params, memory: PlannerMemory | None = None
+) -> Inspection:
+    """All four working fields for every field robot, attack and defence both, by the
+    reference, with the contribution of every element. The kicker and the hand-out order are
+    the plan's (from ``memory``, as ``plan_step`` decides them); the kicker's own "go to" fields
+    are those it would have with every other robot placed."""
     if world.ball is None:
         return Inspection(None, None)
+    memory = memory or _NO_MEMORY
     ball = (world.ball.x_m, world.ball.y_m)
+    spec = world.field
+    goalie = next((r for r in world.home if r.role is Role.GOALIE), None)
     field_robots = [robot for robot in world.home if robot.role is not Role.GOALIE]
+    kicker, _ = decide(ball, field_robots, world.opponents, memory.mode, memory.kicker, params)
+    goalie_plan_ = goalie_plan(spec, goalie, world.ball, params) if goalie is not None else None
+    if goalie_plan_ is not None and goalie_plan_.command is Command.KICK:
+        kicker = None
+    placed = first_placed(ball, goalie_plan_, kicker)
+    attack: dict[int, WorkingField] = {}
+    defend: dict[int, WorkingField] = {}
+    for mode, out in ((Mode.ATTACK, attack), (Mode.DEFEND, defend)):
+        targets, fields = support_targets(world, ball, params, kicker, mode, placed)
+        out.update(fields)
+        if kicker is not None:
+            kicker_robot = world.robot(kicker)
+            assert kicker_robot is not None
+            everyone = {**targets, **{k: v for k, v in placed.items() if k != kicker}}
+            if mode is Mode.ATTACK:
+                out[kicker] = attack_goto_field(world, ball, kicker_robot, params, everyone)
+            else:
+                out[kicker] = defend_goto_field(world, kicker_robot, params, everyone)
     return Inspection(
-        action_selection=action_selection_field(world.field, ball),
+        action_selection=action_selection_field(spec, ball),
         kick_to=kick_to_field(world, ball, params),
-        attack_goto={r.id: attack_goto_field(world, ball, r, params) for r in field_robots},
-        defend_goto={r.id: defend_goto_field(world, r, params) for r in field_robots},
+        attack_goto={r.id: attack[r.id] for r in field_robots if r.id in attack},
+        defend_goto={r.id: defend[r.id] for r in field_robots if r.id in defend},
     )
 
 

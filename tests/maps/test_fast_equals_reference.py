@@ -7,8 +7,10 @@ from hypothesis import HealthCheck, given, settings
 
 from server.maps import fast
 from server.maps.control import select_kicker
-from server.maps.fields import attack_goto_field, defend_goto_field, kick_to_field
+from server.maps.fields import kick_to_field
+from server.maps.goalie import goalie_plan
 from server.maps.planner import PlannerMemory, plan_step
+from server.maps.team import first_placed, support_targets
 from server.world import Mode, Role
 from tests.maps.worlds import params_sets, worlds
 
@@ -31,23 +33,24 @@ def test_fast_and_reference_plans_are_identical(world, params):
 
 @SETTINGS
 @given(world=worlds(), params=params_sets())
-def test_fast_working_fields_equal_the_reference_to_float_tolerance(world, params):
+def test_fast_working_fields_and_targets_equal_the_reference(world, params):
     if world.ball is None:
         return
     ball = (world.ball.x_m, world.ball.y_m)
     field_robots = [r for r in world.home if r.role is not Role.GOALIE]
     kicker = select_kicker(ball, field_robots, None, params)
+    goalie = next((r for r in world.home if r.role is Role.GOALIE), None)
+    goalie_target = None if goalie is None else goalie_plan(world.field, goalie, world.ball, params)
     goto = [r for r in field_robots if r.id != kicker]
     for mode in (Mode.ATTACK, Mode.DEFEND):
         totals = np.full((1 + len(goto), *world.field.shape), np.nan)
-        fast.plan_targets(world, ball, params, kicker, mode, totals)
+        kick_target, fast_targets = fast.plan_targets(world, ball, params, kicker, mode, totals)
         if kicker is not None:
-            np.testing.assert_allclose(
-                totals[0], kick_to_field(world, ball, params).total, rtol=1e-12, atol=1e-9
-            )
+            kick = kick_to_field(world, ball, params)
+            np.testing.assert_allclose(totals[0], kick.total, rtol=1e-12, atol=1e-9)
+            assert kick_target == world.field.centre_of(*kick.chosen)
+        placed = first_placed(ball, goalie_target, kicker)
+        targets, fields = support_targets(world, ball, params, kicker, mode, placed)
+        assert fast_targets == targets
         for n, robot in enumerate(goto, start=1):
-            if mode is Mode.ATTACK:
-                reference = attack_goto_field(world, ball, robot, params)
-            else:
-                reference = defend_goto_field(world, robot, params)
-            np.testing.assert_allclose(totals[n], reference.total, rtol=1e-12, atol=1e-9)
+            np.testing.assert_allclose(totals[n], fields[robot.id].total, rtol=1e-12, atol=1e-9)

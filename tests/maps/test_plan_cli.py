@@ -49,7 +49,7 @@ def test_plan_prints_the_design_plan_object(tmp_path):
     kicker = next(r for r in plan["robots"] if r["id"] == 2)
     assert kicker["command"] == "kick" and kicker["target"]["x"] > 0.1
     # Parameters in the snapshot apply: a much steeper dish keeps the kick short.
-    steep = dict(WORLD, params={"kick_dish_slope_per_m": 100.0})
+    steep = dict(WORLD, params={"kick_dish_per_m2": 100.0})
     path.write_text(json.dumps(steep))
     short = json.loads(_run("plan", "--world", str(path)).stdout)
     short_kick = next(r for r in short["robots"] if r["id"] == 2)["target"]

@@ -37,9 +37,9 @@ def test_the_kicker_is_the_field_robot_nearest_the_ball_never_the_goalie(use_fas
     assert plan.kicker == 3
     assert plan.for_robot(3).command is Command.KICK
     assert all(r.command is Command.GOTO for r in plan.robots if r.id != 3)
-    # Even with the ball at the goalie's feet, a field robot kicks.
-    plan = plan_step(world((-1.15, 0.05), home), use_fast=use_fast).plan
-    assert plan.kicker != 0 and plan.kicker == 1
+    # Just outside the goal area, at the goalie's side, a field robot kicks.
+    plan = plan_step(world((-1.05, 0.05), home), use_fast=use_fast).plan
+    assert plan.kicker == 1 and plan.for_robot(0).command is Command.GOTO
 
 
 def test_in_an_open_field_the_kick_goes_towards_the_opponent_goal():
