@@ -180,6 +180,7 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
                 "role": robot.role.value,
                 "command": robot.command.value,
                 "target": {"x": round(robot.target_x_m, 4), "y": round(robot.target_y_m, 4)},
+                "health": robot.health.value,
             }
             for robot in plan.robots
         ],

@@ -38,6 +38,20 @@ class Mode(StrEnum):
     DEFEND = "defend"
 
 
+class Health(StrEnum):
+    """A robot's health as the planner's monitor judges it (``server.maps.health``)."""
+
+    OK = "ok"
+    SUSPECT = "suspect"
+    """No progress towards its target for a while; penalised as kicker."""
+    LOCKED = "locked"
+    """No progress while in contact with another robot or a wall (it usually passes)."""
+    FAILED = "failed"
+    """No progress while free, or unseen past a limit: it leaves every field."""
+    KICK_INEFFECTIVE = "kick_ineffective"
+    """A kicker that has not closed on the ball for a while."""
+
+
 def _check_finite(owner: str, **values: float) -> None:
     for name, value in values.items():
         if isinstance(value, bool) or not isinstance(value, int | float):
@@ -131,6 +145,7 @@ class RobotPlan(NamedTuple):
     command: Command
     target_x_m: float
     target_y_m: float
+    health: Health = Health.OK
 
 
 class Plan(NamedTuple):

@@ -10,7 +10,7 @@ a ball contested at equal distance does not make the team flicker between attack
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from server.maps.params import Params
 from server.world import HomeRobot, Mode, Opponent
@@ -27,13 +27,21 @@ def ball_distance_m(ball: Point, x_m: float, y_m: float) -> float:
 
 
 def select_kicker(
-    ball: Point, field_robots: Sequence[HomeRobot], previous: int | None, params: Params
+    ball: Point,
+    field_robots: Sequence[HomeRobot],
+    previous: int | None,
+    params: Params,
+    penalties: Mapping[int, float] | None = None,
 ) -> int | None:
     """The field robot with the lowest action selection value; the previous kicker keeps the
-    job unless another is ``kicker_hysteresis_m`` nearer. Ties go to the lower id."""
+    job unless another is ``kicker_hysteresis_m`` nearer. Ties go to the lower id. A robot the
+    health monitor doubts has its ``penalties`` (metres) added, so the next robot takes the
+    ball (docs/planner.md, "Health and reallocation")."""
     best: tuple[float, int] | None = None
     for robot in field_robots:
         value = ball_distance_m(ball, robot.x_m, robot.y_m)
+        if penalties:
+            value = value + penalties.get(robot.id, 0.0)
         if robot.id == previous:
             value -= params.kicker_hysteresis_m
         if best is None or (value, robot.id) < best:
@@ -71,9 +79,10 @@ def decide(
     previous_mode: Mode | None,
     previous_kicker: int | None,
     params: Params,
+    penalties: Mapping[int, float] | None = None,
 ) -> tuple[int | None, Mode]:
     """The kicker and the mode for this frame (``select_kicker`` and ``ball_control`` at once)."""
     return (
-        select_kicker(ball, field_robots, previous_kicker, params),
+        select_kicker(ball, field_robots, previous_kicker, params, penalties),
         ball_control(ball, field_robots, opponents, previous_mode, params),
     )

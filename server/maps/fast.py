@@ -8,6 +8,7 @@ equality on random worlds.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import lru_cache
 
 import numpy as np
@@ -79,23 +80,31 @@ def plan_frame(
     params: Params,
     previous_mode: Mode | None,
     previous_kicker: int | None,
+    penalties: Mapping[int, float] | None = None,
 ) -> tuple[tuple[RobotPlan, ...], int | None, Mode]:
     """Algorithm 1 for a frame with the ball seen, in one kernel call: every robot's plan (world
-    order), the kicker and the mode."""
+    order), the kicker and the mode. ``penalties`` (metres) are added to robots' kick claims."""
     xs, ys, base, masks, grid, weights, control = _frame_static(world.field, params)
     home = world.home
     rows: list[float] = []
+    penalty = penalties or {}
     for robot in home:
-        rows += (robot.x_m, robot.y_m, _ROLE_INDEX[robot.role], robot.id)
+        rows += (
+            robot.x_m,
+            robot.y_m,
+            _ROLE_INDEX[robot.role],
+            robot.id,
+            penalty.get(robot.id, 0.0),
+        )
     for opponent in world.opponents:
-        rows += (opponent.x_m, opponent.y_m, -1.0, -1.0)
+        rows += (opponent.x_m, opponent.y_m, -1.0, -1.0, 0.0)
     out, kicker, mode = kernels_plan.algorithm1(
         xs,
         ys,
         grid,
         base,
         masks,
-        np.array(rows, dtype=np.float64).reshape(-1, 4),
+        np.array(rows, dtype=np.float64).reshape(-1, 5),
         len(home),
         _GOALIE,
         ball.x_m,

@@ -66,7 +66,8 @@ def algorithm1(
 ) -> tuple[F64, int, int]:
     """One frame: a row per home robot (command, target x, target y), the kicker's id (-1: none;
     the goalie's when it clears) and the mode. ``table`` has a row per robot, home robots first:
-    x, y, role index, id (opponents' last two unused). ``previous_*`` are -1 with no memory."""
+    x, y, role index, id, kicker penalty (opponents' last three unused). ``previous_*`` are -1
+    with no memory."""
     out = np.zeros((n_home, 3))
     points = table[:, :2].copy()
     roles = np.empty(n_home, dtype=np.int64)
@@ -85,7 +86,8 @@ def algorithm1(
         dx, dy = points[i, 0] - bx, points[i, 1] - by
         distance = math.sqrt(dx * dx + dy * dy)
         d_us = min(d_us, distance)
-        value = distance - c[C_KICKER_HYSTERESIS] if ids[i] == previous_kicker else distance
+        value = distance + table[i, 4] if table[i, 4] != 0.0 else distance
+        value = value - c[C_KICKER_HYSTERESIS] if ids[i] == previous_kicker else value
         if kicker < 0 or value < best_value or (value == best_value and ids[i] < kicker):
             best_value, kicker, kicker_at = value, ids[i], i
     d_them = math.inf

@@ -142,6 +142,22 @@ class Params:
     target_spacing_m: float = _p(
         0.15, "team", 0, 0.5, 0.01, "m", "no two targets nearer than this (a robot's width)"
     )
+    # Health and reallocation (docs/planner.md, "Health and reallocation").
+    reallocation: float = _p(
+        1.0,
+        "team",
+        0,
+        1,
+        1,
+        "",
+        "1: failed robots leave the fields and roles are reassigned; 0: off",
+    )
+    role_hysteresis_m: float = _p(
+        0.5, "team", 0, 3, 0.05, "m", "a robot keeps its role unless a swap saves this much"
+    )
+    kicker_penalty_m: float = _p(
+        1.0, "team", 0, 5, 0.05, "m", "added to a suspect, locked or ineffective robot's kick claim"
+    )
     # The goalie's own behaviour (excluded from MAPS).
     goalie_depth_m: float = _p(
         0.08, "goalie", 0.0, 0.4, 0.01, "m", "how far in front of its goal line the goalie stands"

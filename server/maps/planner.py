@@ -3,17 +3,19 @@
 For each field robot: the best one to kick the ball gets ``kick`` with the "kick to" field's
 target; every other field robot gets ``goto`` with the attack "go to" field's target when we are
 in control of the ball, or the defence one when we are not. The goalie is excluded from MAPS and
-runs its own behaviour (``server.maps.goalie``). ``plan_step`` is a pure function: the only
-memory between frames (ball-control mode and kicker, for hysteresis) goes in and comes out.
+runs its own behaviour (``server.maps.goalie``). Before it, the health monitor judges every robot
+(``server.maps.health``) and reallocation shares the roles among the robots available
+(``server.maps.roles``). ``plan_step`` is a pure function: the only memory between frames
+(mode and kicker for hysteresis, the robots' watches and roles) goes in and comes out.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
-from server.field import FieldSpec
 from server.maps import fast
 from server.maps.control import decide
 from server.maps.fields import (
@@ -24,20 +26,27 @@ from server.maps.fields import (
     kick_to_field,
 )
 from server.maps.goalie import goalie_plan
+from server.maps.health import Watch, monitor
 from server.maps.params import DEFAULT_PARAMS, Params
+from server.maps.roles import FORMATION, assign_roles, formation_point
 from server.maps.team import first_placed, support_targets
-from server.world import Ball, Command, HomeRobot, Mode, Opponent, Plan, RobotPlan, Role, WorldState
+from server.world import (
+    Ball,
+    Command,
+    Health,
+    HomeRobot,
+    Mode,
+    Opponent,
+    Plan,
+    RobotPlan,
+    Role,
+    WorldState,
+)
+
+__all__ = ["FORMATION", "Planner", "PlannerMemory", "formation_point", "plan_step"]
 
 Point = tuple[float, float]
-
-# Where each role waits while the ball is unseen, in fractions of the half length and width.
-FORMATION: dict[Role, tuple[float, float]] = {
-    Role.GOALIE: (-0.94, 0.0),
-    Role.DEFENDER: (-0.55, 0.0),
-    Role.LEFT_WING: (0.0, 0.5),
-    Role.RIGHT_WING: (0.0, -0.5),
-    Role.CENTRE: (0.2, 0.0),
-}
+DOUBTED = (Health.SUSPECT, Health.LOCKED, Health.KICK_INEFFECTIVE)
 
 
 class PlannerMemory(NamedTuple):
@@ -45,6 +54,18 @@ class PlannerMemory(NamedTuple):
 
     mode: Mode | None = None
     kicker: int | None = None
+    watches: Mapping[int, Watch] | None = None
+    """The health monitor's watch of every robot (``server.maps.health``)."""
+    t_ns: int | None = None
+    """The last frame's time."""
+    told: Mapping[int, RobotPlan] | None = None
+    """What the last plan told each robot (the monitor judges progress against it)."""
+    roles: Mapping[int, Role] | None = None
+    """The roles reallocation gave last frame."""
+
+    def restarted(self) -> PlannerMemory:
+        """The memory after a restart: no mode or kicker, the robots' health and roles kept."""
+        return PlannerMemory(None, None, self.watches, None, None, self.roles)
 
 
 _NO_MEMORY = PlannerMemory()
@@ -74,21 +95,54 @@ def plan_step(
     use_fast: bool = True,
     inspect: bool = False,
 ) -> PlanResult:
-    """One pass of Algorithm 1 over a world snapshot.
+    """One pass of Algorithm 1 over a world snapshot, after the health monitor and (when
+    ``params.reallocation`` is on) the reallocation of roles among the robots available.
 
     ``use_fast`` picks the numba kernels (proven equal to the numpy reference); ``inspect`` also
     returns every working field with its elements, which the hot path otherwise skips.
     """
     start_ns = time.perf_counter_ns()
     memory = memory or _NO_MEMORY
-    if use_fast and world.ball is not None:
-        # The whole frame in one kernel call, proven equal to the reference below.
-        robots, kicker, mode = fast.plan_frame(
-            world, world.ball, params, memory.mode, memory.kicker
+    watches = monitor(world, memory.watches or {}, memory.t_ns, memory.told or {})
+    health = {robot_id: watch.health for robot_id, watch in watches.items()}
+    planned, penalties, roles = world, None, memory.roles
+    if params.reallocation >= 0.5:
+        roles = assign_roles(world.field, world.home, health, memory.roles or {}, params)
+        planned = replace(
+            world,
+            home=tuple(replace(r, role=roles[r.id]) for r in world.home if r.id in roles),
         )
-        plan = Plan(mode, kicker, robots, (time.perf_counter_ns() - start_ns) / 1000.0)
-        fields = inspect_fields(world, params, memory) if inspect else None
-        return PlanResult(plan, PlannerMemory(mode, kicker), fields)
+        doubted = [i for i, h in health.items() if h in DOUBTED and i in roles]
+        penalties = dict.fromkeys(doubted, params.kicker_penalty_m) if doubted else None
+    if use_fast and planned.ball is not None:
+        robots, kicker, mode = fast.plan_frame(
+            planned, planned.ball, params, memory.mode, memory.kicker, penalties
+        )
+        notes: tuple[str, ...] = ()
+    else:
+        robots, kicker, mode, notes = _reference_frame(planned, params, memory, penalties)
+    by_id = {r.id: r for r in robots}
+    out = []
+    for robot in world.home:
+        planned_robot = by_id.get(robot.id)
+        if planned_robot is None:  # failed: left out of every field, sent to its post
+            point = formation_point(world.field, robot.role)
+            planned_robot = RobotPlan(robot.id, robot.role, Command.GOTO, *point)
+        out.append(planned_robot._replace(health=health[robot.id]))
+    plan = Plan(mode, kicker, tuple(out), (time.perf_counter_ns() - start_ns) / 1000.0, notes)
+    told = {r.id: r for r in out}
+    next_memory = PlannerMemory(mode, kicker, watches, world.t_ns, told, roles)
+    fields = inspect_fields(planned, params, memory) if inspect else None
+    return PlanResult(plan, next_memory, fields)
+
+
+def _reference_frame(
+    world: WorldState,
+    params: Params,
+    memory: PlannerMemory,
+    penalties: Mapping[int, float] | None,
+) -> tuple[tuple[RobotPlan, ...], int | None, Mode, tuple[str, ...]]:
+    """Algorithm 1 by the numpy reference: every robot's plan, the kicker, the mode, notes."""
     spec = world.field
     goalie: HomeRobot | None = None
     field_robots: list[HomeRobot] = []
@@ -100,17 +154,16 @@ def plan_step(
     plans: dict[int, RobotPlan] = {}
     if goalie is not None:
         plans[goalie.id] = goalie_plan(spec, goalie, world.ball, params)
-
     if world.ball is None:
         for robot in field_robots:
             x_m, y_m = formation_point(spec, robot.role)
             plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, x_m, y_m)
-        plan = _finish(world, plans, memory.mode or Mode.DEFEND, None, start_ns)
-        plan = Plan(plan.mode, None, plan.robots, plan.elapsed_us, ("ball unseen: formation",))
-        return PlanResult(plan, PlannerMemory(memory.mode, None), None)
-
+        robots = _in_order(world, plans)
+        return robots, None, memory.mode or Mode.DEFEND, ("ball unseen: formation",)
     ball = (world.ball.x_m, world.ball.y_m)
-    kicker, mode = decide(ball, field_robots, world.opponents, memory.mode, memory.kicker, params)
+    kicker, mode = decide(
+        ball, field_robots, world.opponents, memory.mode, memory.kicker, params, penalties
+    )
     goalie_plan_ = plans[goalie.id] if goalie is not None else None
     plan_kicker = kicker
     if goalie_plan_ is not None and goalie_plan_.command is Command.KICK:
@@ -126,9 +179,7 @@ def plan_step(
     targets, _ = support_targets(world, ball, params, kicker, mode, placed)
     for robot_id, target in targets.items():
         plans[robot_id] = RobotPlan(robot_id, _role_of(world, robot_id), Command.GOTO, *target)
-    plan = _finish(world, plans, mode, plan_kicker, start_ns)
-    fields = inspect_fields(world, params, memory) if inspect else None
-    return PlanResult(plan, PlannerMemory(mode, plan_kicker), fields)
+    return _in_order(world, plans), plan_kicker, mode, ()
 
 
 def _role_of(world: WorldState, robot_id: int) -> Role:
@@ -137,16 +188,8 @@ def _role_of(world: WorldState, robot_id: int) -> Role:
     return robot.role
 
 
-def _finish(
-    world: WorldState, plans: dict[int, RobotPlan], mode: Mode, kicker: int | None, start_ns: int
-) -> Plan:
-    robots = tuple(plans[robot.id] for robot in world.home if robot.id in plans)
-    return Plan(mode, kicker, robots, (time.perf_counter_ns() - start_ns) / 1000.0)
-
-
-def formation_point(spec: FieldSpec, role: Role) -> Point:
-    fx, fy = FORMATION[role]
-    return (fx * spec.half_length_m, fy * spec.half_width_m)
+def _in_order(world: WorldState, plans: dict[int, RobotPlan]) -> tuple[RobotPlan, ...]:
+    return tuple(plans[robot.id] for robot in world.home if robot.id in plans)
 
 
 def inspect_fields(
@@ -218,4 +261,6 @@ class Planner:
         return result.plan
 
     def reset(self) -> None:
-        self.memory = PlannerMemory()
+        """After a restart: mode and kicker forgotten, the robots' health and roles kept (a
+        dead robot is still dead after a goal)."""
+        self.memory = self.memory.restarted()

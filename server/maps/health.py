@@ -1,0 +1,139 @@
+"""The health monitor: is each robot doing what it was told? (paper §4.1: "some form of
+identification of lack of performance of individual robots before re-allocation").
+
+After TIGERs' rule (a robot whose goal is more than 10 cm away and that has not moved 10 cm in
+a while, while not blocked), judged per robot from what the camera sees and what the last plan
+asked, with time taken from the world's ``t_ns``. Pure: the watch of every robot goes in with
+the world and comes out updated. docs/planner.md, "Health and reallocation", gives the
+thresholds and why.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import NamedTuple
+
+from server.world import Command, Health, RobotPlan, WorldState
+
+PROGRESS_M = 0.10
+"""Moving this far from where the robot was last seen making progress counts as progress."""
+GOAL_M = 0.10
+"""A robot within this of its target has nothing to make progress on."""
+SUSPECT_NS = 1_000_000_000
+"""No progress for this long: suspect."""
+FAIL_NS = 3_000_000_000
+"""No progress for this long: locked when in contact, failed when free."""
+UNSEEN_NS = 500_000_000
+"""Unseen (tracked on memory) for longer than this: failed."""
+KICK_NS = 3_000_000_000
+"""A kicker that has not come ``KICK_CLOSE_M`` nearer the ball in this long: kick ineffective."""
+KICK_CLOSE_M = 0.05
+COOLDOWN_NS = 2_000_000_000
+"""After any bad state, at least suspect for this long (hysteresis: no flicker back to ok)."""
+CONTACT_M = 0.18
+"""Centre to centre: a robot this near another one (ours or theirs) is in contact."""
+WALL_M = 0.10
+"""Centre to wall: a robot this near a wall is in contact with it."""
+GAP_NS = 500_000_000
+"""Frames further apart than this (a restart's hold, a paused match) start every watch anew."""
+TELEPORT_M = 0.30
+"""A robot that moved this far between two frames was placed by hand (a restart): start anew."""
+
+BAD = (Health.LOCKED, Health.FAILED, Health.KICK_INEFFECTIVE)
+
+
+class Watch(NamedTuple):
+    """What the monitor remembers of one robot."""
+
+    health: Health
+    anchor_x_m: float
+    anchor_y_m: float
+    anchor_t_ns: int
+    last_x_m: float
+    last_y_m: float
+    kick_since_ns: int = -1
+    """When it became kicker, or last closed on the ball (-1: not the kicker)."""
+    kick_best_m: float = math.inf
+    cooldown_until_ns: int = -1
+
+
+Watches = Mapping[int, Watch]
+
+
+def _fresh(x_m: float, y_m: float, t_ns: int) -> Watch:
+    return Watch(Health.OK, x_m, y_m, t_ns, x_m, y_m)
+
+
+def monitor(
+    world: WorldState,
+    watches: Watches,
+    last_t_ns: int | None,
+    last_plan: Mapping[int, RobotPlan],
+) -> dict[int, Watch]:
+    """Every home robot's watch after this frame, given the previous frame's watches, its time
+    and what the previous plan told each robot."""
+    t_ns = world.t_ns
+    restart = last_t_ns is None or t_ns - last_t_ns > GAP_NS or t_ns < last_t_ns
+    out: dict[int, Watch] = {}
+    for robot in world.home:
+        x, y = robot.x_m, robot.y_m
+        before = watches.get(robot.id)
+        if (
+            before is None
+            or restart
+            or math.dist((x, y), (before.last_x_m, before.last_y_m)) > (TELEPORT_M)
+        ):
+            out[robot.id] = _fresh(x, y, t_ns)
+            continue
+        told = last_plan.get(robot.id)
+        goal = _goal(told, world)
+        ax, ay, at = before.anchor_x_m, before.anchor_y_m, before.anchor_t_ns
+        if (
+            goal is None
+            or math.dist((x, y), goal) <= GOAL_M
+            or math.dist((x, y), (ax, ay)) >= (PROGRESS_M)
+        ):
+            ax, ay, at = x, y, t_ns
+        stalled_ns = t_ns - at
+        if robot.age_ns > UNSEEN_NS:
+            health = Health.FAILED
+        elif stalled_ns >= FAIL_NS:
+            health = Health.LOCKED if _in_contact(world, robot.id, x, y) else Health.FAILED
+        elif stalled_ns >= SUSPECT_NS:
+            health = Health.SUSPECT
+        else:
+            health = Health.OK
+        kick_since, kick_best = -1, math.inf
+        if told is not None and told.command is Command.KICK and world.ball is not None:
+            distance = math.dist((x, y), (world.ball.x_m, world.ball.y_m))
+            kick_since, kick_best = before.kick_since_ns, before.kick_best_m
+            if kick_since < 0 or distance < kick_best - KICK_CLOSE_M:
+                kick_since, kick_best = t_ns, distance
+            if t_ns - kick_since >= KICK_NS and health in (Health.OK, Health.SUSPECT):
+                health = Health.KICK_INEFFECTIVE
+        cooldown = before.cooldown_until_ns
+        if health in BAD:
+            cooldown = t_ns + COOLDOWN_NS
+        elif health is Health.OK and t_ns < cooldown:
+            health = Health.SUSPECT
+        out[robot.id] = Watch(health, ax, ay, at, x, y, kick_since, kick_best, cooldown)
+    return out
+
+
+def _goal(told: RobotPlan | None, world: WorldState) -> tuple[float, float] | None:
+    """Where the robot was asked to go: its target, or the ball for a kicker."""
+    if told is None or told.command is Command.HALT:
+        return None
+    if told.command is Command.KICK:
+        return None if world.ball is None else (world.ball.x_m, world.ball.y_m)
+    return (told.target_x_m, told.target_y_m)
+
+
+def _in_contact(world: WorldState, robot_id: int, x_m: float, y_m: float) -> bool:
+    spec = world.field
+    if spec.half_length_m - abs(x_m) < WALL_M or spec.half_width_m - abs(y_m) < WALL_M:
+        return True
+    others = [(r.x_m, r.y_m) for r in world.home if r.id != robot_id]
+    others += [(o.x_m, o.y_m) for o in world.opponents]
+    return any(math.dist((x_m, y_m), other) < CONTACT_M for other in others)
