@@ -42,21 +42,33 @@ class _Parser(argparse.ArgumentParser):
         raise UserError(f"{self.prog}: {message}")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line; with ``only``, the other subcommands' modules are not imported
+    (each pulls in its own stack: the simulator, the web server), so a one-shot ``plan`` starts
+    quickly."""
     parser = _Parser(prog="maps-console", description="MAPS Console: small-size robot soccer.")
     parser.add_argument("--version", action="version", version=f"maps-console {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name, help_text in COMMANDS:
-        module = cast(_Command, importlib.import_module(f"server.commands.{name}"))
         sub = subparsers.add_parser(name, help=help_text, description=help_text)
+        if only is not None and name != only:
+            continue
+        module = cast(_Command, importlib.import_module(f"server.commands.{name}"))
         module.add_arguments(sub)
         sub.set_defaults(_run=module.run)
     return parser
 
 
+def _chosen(argv: Sequence[str]) -> str | None:
+    names = {name for name, _ in COMMANDS}
+    first = next((arg for arg in argv if not arg.startswith("-")), None)
+    return first if first in names else None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else list(argv)
+        args = build_parser(_chosen(argv)).parse_args(argv)
         return int(args._run(args))
     except UserError as error:
         print(f"maps-console: error: {error}", file=sys.stderr)

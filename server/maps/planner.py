@@ -16,7 +16,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
-from server.maps import fast
 from server.maps.control import decide
 from server.maps.fields import (
     WorkingField,
@@ -115,6 +114,9 @@ def plan_step(
         doubted = [i for i, h in health.items() if h in DOUBTED and i in roles]
         penalties = dict.fromkeys(doubted, params.kicker_penalty_m) if doubted else None
     if use_fast and planned.ball is not None:
+        # Imported here, not at the top: the reference alone never loads numba.
+        from server.maps import fast  # noqa: PLC0415
+
         robots, kicker, mode = fast.plan_frame(
             planned, planned.ball, params, memory.mode, memory.kicker, penalties
         )

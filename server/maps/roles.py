@@ -15,7 +15,7 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
+import numpy.typing as npt
 
 from server.field import FieldSpec
 from server.maps.params import Params
@@ -68,22 +68,60 @@ def assign_roles(
         team.insert(0, Role.GOALIE)
         team.pop()  # the team keeps its size: the last role gives way to the goal
     team = team[: len(available)]
-    bonus = params.role_hysteresis_m
-
-    def cost(robot: HomeRobot, role: Role) -> float:
-        x_m, y_m = formation_point(spec, role)
-        keep = bonus if current[robot.id] is role else 0.0
-        return math.dist((robot.x_m, robot.y_m), (x_m, y_m)) - keep
-
     roles: dict[int, Role] = {}
     if team and team[0] is Role.GOALIE:
-        keeper = min(available, key=lambda r: (cost(r, Role.GOALIE), r.id))
+        keeper = min(available, key=lambda r: (_cost(spec, r, Role.GOALIE, current, params), r.id))
         roles[keeper.id] = Role.GOALIE
         available = [r for r in available if r.id != keeper.id]
         team = team[1:]
-    if available and team:
-        matrix = np.array([[cost(robot, role) for role in team] for robot in available])
-        rows, columns = linear_sum_assignment(matrix)
-        for row, column in zip(rows.tolist(), columns.tolist(), strict=True):
-            roles[available[row].id] = team[column]
+    if not (available and team):
+        return roles
+    at = np.array([(r.x_m, r.y_m) for r in available])
+    anchors = np.array([formation_point(spec, role) for role in team])
+    distance = np.sqrt(((at[:, None, :] - anchors[None, :, :]) ** 2).sum(axis=2))
+    held_column = np.array(
+        [next((k for k, role in enumerate(team) if role is current[r.id]), -1) for r in available]
+    )
+    holds = held_column >= 0
+    matrix = distance - params.role_hysteresis_m * (
+        np.arange(len(team))[None, :] == held_column[:, None]
+    )
+    if _held_is_optimal(matrix, held_column, holds, team):
+        for robot, column in zip(available, held_column.tolist(), strict=True):
+            roles[robot.id] = team[column]
+        return roles
+    # Imported here: scipy.optimize is most of a one-shot plan's start-up, and it is only
+    # needed when the held roles might not be the best.
+    from scipy.optimize import linear_sum_assignment  # noqa: PLC0415
+
+    rows, columns = linear_sum_assignment(matrix)
+    for row, column in zip(rows.tolist(), columns.tolist(), strict=True):
+        roles[available[row].id] = team[column]
     return roles
+
+
+def _cost(
+    spec: FieldSpec, robot: HomeRobot, role: Role, current: Mapping[int, Role], params: Params
+) -> float:
+    x_m, y_m = formation_point(spec, role)
+    keep = params.role_hysteresis_m if current[robot.id] is role else 0.0
+    return math.dist((robot.x_m, robot.y_m), (x_m, y_m)) - keep
+
+
+def _held_is_optimal(
+    matrix: npt.NDArray[np.float64],
+    held_column: npt.NDArray[np.int64],
+    holds: npt.NDArray[np.bool_],
+    team: list[Role],
+) -> bool:
+    """True when keeping every robot in its held role is an optimal assignment: each robot
+    holds a distinct role of the team and no robot is better off in any other role (then no
+    exchange of roles among several robots can lower the total either)."""
+    if (
+        not holds.all()
+        or len(set(held_column.tolist())) != len(team)
+        or len(team) != len(held_column)
+    ):
+        return False
+    own = matrix[np.arange(len(held_column)), held_column]
+    return bool((matrix >= own[:, None]).all())
