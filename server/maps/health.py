@@ -96,7 +96,13 @@ def monitor(
         ):
             ax, ay, at = x, y, t_ns
         stalled_ns = t_ns - at
-        if robot.age_ns > UNSEEN_NS:
+        moved = math.dist((x, y), (before.anchor_x_m, before.anchor_y_m)) >= PROGRESS_M
+        if before.health in (Health.FAILED, Health.LOCKED) and not moved:
+            # Sticky until it is seen to move: a failed robot sent to its post may be given no
+            # goal at all, and standing still then proves nothing.
+            ax, ay, at = before.anchor_x_m, before.anchor_y_m, before.anchor_t_ns
+            health = before.health
+        elif robot.age_ns > UNSEEN_NS:
             health = Health.FAILED
         elif stalled_ns >= FAIL_NS:
             health = Health.LOCKED if _in_contact(world, robot.id, x, y) else Health.FAILED

@@ -11,6 +11,7 @@ runs its own behaviour (``server.maps.goalie``). Before it, the health monitor j
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -128,8 +129,7 @@ def plan_step(
     for robot in world.home:
         planned_robot = by_id.get(robot.id)
         if planned_robot is None:  # failed: left out of every field, sent to its post
-            point = formation_point(world.field, robot.role)
-            planned_robot = RobotPlan(robot.id, robot.role, Command.GOTO, *point)
+            planned_robot = RobotPlan(robot.id, robot.role, Command.GOTO, *_post(world, robot))
         out.append(planned_robot._replace(health=health[robot.id]))
     plan = Plan(mode, kicker, tuple(out), (time.perf_counter_ns() - start_ns) / 1000.0, notes)
     told = {r.id: r for r in out}
@@ -182,6 +182,16 @@ def _reference_frame(
     for robot_id, target in targets.items():
         plans[robot_id] = RobotPlan(robot_id, _role_of(world, robot_id), Command.GOTO, *target)
     return _in_order(world, plans), plan_kicker, mode, ()
+
+
+def _post(world: WorldState, robot: HomeRobot) -> Point:
+    """Where a failed robot is sent: its role's formation point, or, when it stands there
+    already, 0.25 m from it towards the centre spot; if it moves there, it is alive."""
+    x_m, y_m = formation_point(world.field, robot.role)
+    if math.dist((robot.x_m, robot.y_m), (x_m, y_m)) > 0.2:
+        return (x_m, y_m)
+    norm = math.hypot(robot.x_m, robot.y_m) or 1.0
+    return (robot.x_m - 0.25 * robot.x_m / norm, robot.y_m - 0.25 * robot.y_m / norm)
 
 
 def _role_of(world: WorldState, robot_id: int) -> Role:

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
 
 from server.maps import fast
 from server.maps.control import select_kicker
@@ -54,3 +57,39 @@ def test_fast_working_fields_and_targets_equal_the_reference(world, params):
         assert fast_targets == targets
         for n, robot in enumerate(goto, start=1):
             np.testing.assert_allclose(totals[n], fields[robot.id].total, rtol=1e-12, atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    world=worlds(max_home=7, max_opponents=7),
+    params=params_sets(),
+    still=st.sets(st.integers(0, 6)),
+)
+def test_fast_and_reference_agree_with_the_monitor_and_reallocation_on(world, params, still):
+    # A sequence: the robots in ``still`` never move, the others walk towards their targets;
+    # health turns suspect, failed or ineffective, roles move, and the two paths stay equal.
+    params = params.updated({"reallocation": 1.0})
+    fast_memory = reference_memory = None
+    home = world.home
+    seen = set()
+    for frame in range(9):
+        now = replace(world, home=home, t_ns=frame * 450_000_000)
+        fast_result = plan_step(now, params, fast_memory, use_fast=True)
+        reference = plan_step(now, params, reference_memory, use_fast=False)
+        assert fast_result.plan.robots == reference.plan.robots
+        assert (fast_result.plan.mode, fast_result.plan.kicker) == (
+            reference.plan.mode,
+            reference.plan.kicker,
+        )
+        fast_memory, reference_memory = fast_result.memory, reference.memory
+        seen.update(r.health for r in fast_result.plan.robots)
+        by_id = {r.id: r for r in fast_result.plan.robots}
+        home = tuple(
+            r if n in still or r.id not in by_id else replace(
+                r,
+                x_m=(r.x_m + by_id[r.id].target_x_m) / 2,
+                y_m=(r.y_m + by_id[r.id].target_y_m) / 2,
+            )
+            for n, r in enumerate(home)
+        )  # fmt: skip
+    event(f"health seen: {sorted(seen)}")

@@ -101,3 +101,35 @@ def test_missing_file_and_missing_argument_are_reported_not_raised(tmp_path):
         result = _run(*args)
         assert result.returncode == 2 and "Traceback" not in result.stderr
         assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_plan_worlds_prints_one_plan_a_line_with_the_memory_carried(tmp_path):
+    # The same world for 4 s: the defender never reaches its target. Planned alone, each line
+    # would say "ok"; carried from line to line, the monitor finds it stalled, then failed.
+    lines = [json.dumps(dict(WORLD, t_ns=k * 250_000_000)) for k in range(17)]
+    path = tmp_path / "worlds.jsonl"
+    path.write_text("\n".join(lines) + "\n")
+    result = _run("plan", "--worlds", str(path))
+    assert result.returncode == 0, result.stderr
+    plans = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [p["t_ns"] for p in plans] == [k * 250_000_000 for k in range(17)]
+    health = [next(r for r in p["robots"] if r["id"] == 1)["health"] for p in plans]
+    assert health[0] == "ok" and "suspect" in health and health[-1] == "failed"
+    alone = _run("plan", "--world", "-", stdin=lines[-1])
+    assert next(r for r in json.loads(alone.stdout)["robots"] if r["id"] == 1)["health"] == "ok"
+
+
+@pytest.mark.parametrize(
+    ("lines", "message"),
+    [
+        ([json.dumps(WORLD)], "line 1: missing 't_ns'"),
+        ([json.dumps(dict(WORLD, t_ns=5)), "{"], "line 2: malformed JSON"),
+        ([json.dumps(dict(WORLD, t_ns=5)), json.dumps(dict(WORLD, t_ns=1))], "goes back in time"),
+    ],
+)
+def test_bad_sequences_name_the_line(tmp_path, lines, message):
+    path = tmp_path / "worlds.jsonl"
+    path.write_text("\n".join(lines))
+    result = _run("plan", "--worlds", str(path))
+    assert result.returncode == 2 and result.stdout == ""
+    assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
