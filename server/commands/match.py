@@ -17,6 +17,7 @@ from tqdm import tqdm
 
 from server.errors import UserError
 from server.sim.engine import VisionConfig
+from server.sim.failures import parse_failures
 from server.sim.opponents import LAYOUTS
 from server.sim.session import (
     METRICS,
@@ -77,6 +78,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="processes to use (default: one per core, at most one per session)",
     )
+    parser.add_argument(
+        "--fail",
+        metavar="ROLE@SECONDS[,...]",
+        default=None,
+        help="robots that fail (stop obeying) at a running-clock time: a role or 'kicker'",
+    )
+    parser.add_argument(
+        "--reallocation",
+        choices=["on", "off"],
+        default=None,
+        help="the planner's reallocation of failed robots' tasks (default: the parameter's)",
+    )
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
 
 
@@ -91,6 +104,7 @@ def _configs(args: argparse.Namespace) -> list[SessionConfig]:
     if args.seed < 0:
         raise UserError(f"--seed must be >= 0, got {args.seed}")
     try:
+        failures = () if args.fail is None else parse_failures(args.fail)
         vision = VisionConfig(
             noise_m=args.vision_noise_mm / 1000.0,
             heading_noise_rad=args.vision_heading_noise_mrad / 1000.0,
@@ -102,6 +116,8 @@ def _configs(args: argparse.Namespace) -> list[SessionConfig]:
             minutes=args.minutes,
             seed=args.seed,
             vision=vision,
+            failures=failures,
+            reallocation=None if args.reallocation is None else args.reallocation == "on",
         )
     except ValueError as error:
         raise UserError(str(error)) from None

@@ -97,6 +97,7 @@ def monitor(
             ax, ay, at = x, y, t_ns
         stalled_ns = t_ns - at
         moved = math.dist((x, y), (before.anchor_x_m, before.anchor_y_m)) >= PROGRESS_M
+        health: Health
         if before.health in (Health.FAILED, Health.LOCKED) and not moved:
             # Sticky until it is seen to move: a failed robot sent to its post may be given no
             # goal at all, and standing still then proves nothing.

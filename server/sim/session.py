@@ -19,6 +19,7 @@ import numpy as np
 from server.maps.params import DEFAULT_PARAMS, Params
 from server.maps.planner import Planner
 from server.sim.engine import Match, MatchConfig, VisionConfig, control_arm_plan
+from server.sim.failures import Failure, run_with_failures
 from server.sim.opponents import LAYOUTS
 
 METRICS: tuple[str, ...] = (
@@ -45,6 +46,10 @@ class SessionConfig:
     vision: VisionConfig = field(default_factory=VisionConfig)
     params: Params = DEFAULT_PARAMS
     """The planner's parameters (coordination on only)."""
+    failures: tuple[Failure, ...] = ()
+    """Robots that fail during the session (``server.sim.failures``)."""
+    reallocation: bool | None = None
+    """Reallocation on or off (None: as ``params`` has it)."""
 
     def __post_init__(self) -> None:
         if self.opponents not in LAYOUTS:
@@ -62,8 +67,14 @@ class SessionConfig:
             "opponents": self.opponents,
             "minutes": self.minutes,
             "vision": {"source": "truth", **asdict(self.vision)},
-            "params_changed": self.params.changed(),
+            "params_changed": self.planner_params().changed(),
+            "failures": [f"{f.role}@{f.at_s:g}" for f in self.failures],
         }
+
+    def planner_params(self) -> Params:
+        if self.reallocation is None:
+            return self.params
+        return self.params.updated({"reallocation": 1.0 if self.reallocation else 0.0})
 
 
 def build_match(config: SessionConfig) -> Match:
@@ -72,7 +83,7 @@ def build_match(config: SessionConfig) -> Match:
     match_config = MatchConfig(opponents=config.opponents, vision=config.vision)
     if not config.coordination:
         return Match(match_config, control_arm_plan, rng)
-    planner = Planner(config.params)
+    planner = Planner(config.planner_params())
     match = Match(match_config, planner.step, rng)
     match.on_restart = planner.reset
     return match
@@ -81,9 +92,9 @@ def build_match(config: SessionConfig) -> Match:
 def run_session(config: SessionConfig) -> dict[str, Any]:
     """Play one session to its running-clock length; its metrics as a JSON-ready dict."""
     match = build_match(config)
-    match.run_until(config.minutes * 60.0)
+    cover_s = run_with_failures(match, config.failures, config.minutes * 60.0)
     metrics, contacts = match.metrics, match.physics.contacts
-    return {
+    out: dict[str, Any] = {
         "seed": config.seed,
         "goals_for": metrics.goals_for,
         "goals_against": metrics.goals_against,
@@ -97,6 +108,11 @@ def run_session(config: SessionConfig) -> dict[str, Any]:
         "kicks": match.kicks,
         "kicks_on_goal": match.kicks_on_goal,
     }
+    if config.failures:
+        out["failures"] = len(cover_s)
+        out["cover_s"] = [round(seconds, 2) for seconds, _ in cover_s]
+        out["covered"] = [covered for _, covered in cover_s]
+    return out
 
 
 def summarise(sessions: Sequence[dict[str, Any]]) -> dict[str, dict[str, float]]:
