@@ -20,6 +20,8 @@ from typing import Any
 
 from scipy import stats
 
+from benchmarks.failure_experiment import END as FAILURES_END
+from benchmarks.failure_experiment import START as FAILURES_START
 from benchmarks.sim import _realtime_case
 from server.maps.params import DEFAULT_PARAMS
 from server.sim.session import SessionConfig, build_match, run_sessions, session_configs
@@ -349,9 +351,13 @@ def main(argv: list[str] | None = None) -> int:
         workers=args.workers,
     )
     args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(
-        render(on, off, args, wall_s, realtime, evidence, variant), encoding="utf-8"
-    )
+    document = render(on, off, args, wall_s, realtime, evidence, variant)
+    if args.output.exists():  # keep the section benchmarks.failure_experiment writes
+        old = args.output.read_text(encoding="utf-8")
+        if FAILURES_START in old and FAILURES_END in old:
+            kept = FAILURES_START + old.partition(FAILURES_START)[2].partition(FAILURES_END)[0]
+            document = document.rstrip("\n") + "\n\n" + kept + FAILURES_END + "\n"
+    args.output.write_text(document, encoding="utf-8")
     print(f"wrote {args.output} ({2 * args.sessions} sessions in {wall_s:.0f} s)")
     return 0
 

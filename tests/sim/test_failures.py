@@ -1,0 +1,66 @@
+"""Failures in headless sessions (``match --fail``): the robot stops, and with reallocation its
+task passes to another robot; without it, MAPS cannot reallocate (paper 4.1)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from server.sim.failures import Failure, parse_failures, run_with_failures
+from server.sim.session import SessionConfig, build_match, run_session
+
+
+def test_a_failed_defenders_task_is_covered_only_with_reallocation() -> None:
+    failure = (Failure("defender", 5.0),)
+    on = run_session(SessionConfig(opponents="chaser", minutes=0.5, failures=failure,
+                                   reallocation=True))  # fmt: skip
+    off = run_session(SessionConfig(opponents="chaser", minutes=0.5, failures=failure,
+                                    reallocation=False))  # fmt: skip
+    assert on["failures"] == off["failures"] == 1
+    assert on["covered"] == [True] and on["cover_s"][0] < 10.0
+    assert off["covered"] == [False] and off["cover_s"][0] == pytest.approx(25.0, abs=0.1)
+
+
+def test_the_failed_robot_stops_obeying() -> None:
+    config = SessionConfig(opponents="stationary", minutes=0.3, failures=(Failure("centre", 2.0),))
+    match = build_match(config)
+    run_with_failures(match, config.failures, 2.5)
+    assert 4 in match.failed
+    before = match.physics.home_pose(4)
+    run_with_failures(match, (), 6.0)
+    after = match.physics.home_pose(4)
+    assert abs(after.x_m - before.x_m) < 0.05 and abs(after.y_m - before.y_m) < 0.05
+
+
+def test_fail_specs_parse_and_bad_ones_name_the_problem() -> None:
+    assert parse_failures("defender@30, kicker@45.5") == (
+        Failure("defender", 30.0),
+        Failure("kicker", 45.5),
+    )
+    for text, message in (("striker@3", "unknown robot"), ("defender", "ROLE@SECONDS"),
+                          ("defender@soon", "not a number")):  # fmt: skip
+        with pytest.raises(ValueError, match=message):
+            parse_failures(text)
+    done = subprocess.run(
+        [sys.executable, "-m", "server", "match", "--fail", "defender@x", "--minutes", "0.1"],
+        capture_output=True, text=True, timeout=120, check=False,
+    )  # fmt: skip
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1
+    assert "not a number" in done.stderr
+
+
+def test_match_cli_reports_the_failures() -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "server", "match", "--opponents", "chaser", "--minutes", "0.3",
+         "--fail", "goalie@3", "--reallocation", "on", "--json"],
+        capture_output=True, text=True, timeout=240, check=False,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout)
+    session = out["sessions"][0]
+    assert session["failures"] == 1 and len(session["cover_s"]) == 1
+    assert out["config"]["failures"] == ["goalie@3"]
+    assert out["config"]["params_changed"] == {}
