@@ -1,13 +1,17 @@
 """``maps-console bench plan``: a full MAPS plan per world, the numba fast path beside the numpy
 reference in the same process, on 5v5 and 11v11 teams over 30x16, 120x64 and 300x160 grids.
 
-Each case cycles through a fixed set of random worlds (seeded), so the ball, the kicker and the
-mode vary as in a match; the median is over repeated batches.
+Each case cycles through a fixed set of random worlds (seeded), each held for a few frames with
+the robots drifting, so the ball, the kicker and the mode vary as in a match and the planner's
+memory (hysteresis, the health monitor, reallocation: all on) is carried; the median is over
+repeated batches.
 """
 
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -46,11 +50,34 @@ def random_worlds(spec: FieldSpec, per_team: int, count: int, seed: int = 1998) 
     return worlds
 
 
+FRAME_NS = 16_666_667
+
+
+def sequence(worlds: list[WorldState], frames: int = 8) -> list[WorldState]:
+    """Each world held for ``frames`` frames at 60 Hz, its home robots drifting 1 cm a frame,
+    so the health monitor and reallocation see a match's steady state between the jumps."""
+    out: list[WorldState] = []
+    for world in worlds:
+        for k in range(frames):
+            home = tuple(replace(r, x_m=r.x_m + 0.01 * k) for r in world.home)
+            out.append(replace(world, home=home, t_ns=len(out) * FRAME_NS))
+    return out
+
+
 def _plan_case(worlds: list[WorldState], use_fast: bool, min_time_s: float) -> float:
-    cycle = itertools.cycle(worlds)
-    return median_us(
-        lambda: plan_step(next(cycle), DEFAULT_PARAMS, use_fast=use_fast), min_time_s=min_time_s
-    )
+    """One plan per frame of the sequence, the planner's memory carried (monitor and
+    reallocation on, as in a match)."""
+    frames = sequence(worlds)
+    state: dict[str, Any] = {"k": 0, "memory": None}
+
+    def run() -> None:
+        k = state["k"]
+        if k == len(frames):
+            k, state["memory"] = 0, None
+        result = plan_step(frames[k], DEFAULT_PARAMS, state["memory"], use_fast=use_fast)
+        state["k"], state["memory"] = k + 1, result.memory
+
+    return median_us(run, min_time_s=min_time_s)
 
 
 def _all_fields_us(worlds: list[WorldState], min_time_s: float) -> float:

@@ -81,18 +81,22 @@ def plan_frame(
     previous_mode: Mode | None,
     previous_kicker: int | None,
     penalties: Mapping[int, float] | None = None,
+    roles: Mapping[int, Role] | None = None,
 ) -> tuple[tuple[RobotPlan, ...], int | None, Mode]:
     """Algorithm 1 for a frame with the ball seen, in one kernel call: every robot's plan (world
-    order), the kicker and the mode. ``penalties`` (metres) are added to robots' kick claims."""
+    order), the kicker and the mode. ``penalties`` (metres) are added to robots' kick claims;
+    ``roles``, if given, are the robots' roles this frame and the robots planned (the others
+    are left out, as reallocation leaves a failed robot out)."""
     xs, ys, base, masks, grid, weights, control = _frame_static(world.field, params)
-    home = world.home
+    home = world.home if roles is None else tuple(r for r in world.home if r.id in roles)
+    role_of = {r.id: r.role for r in home} if roles is None else roles
     rows: list[float] = []
     penalty = penalties or {}
     for robot in home:
         rows += (
             robot.x_m,
             robot.y_m,
-            _ROLE_INDEX[robot.role],
+            _ROLE_INDEX[role_of[robot.id]],
             robot.id,
             penalty.get(robot.id, 0.0),
         )
@@ -117,7 +121,7 @@ def plan_frame(
         control,
     )
     robots = tuple(
-        RobotPlan(robot.id, robot.role, _COMMANDS[int(row[0])], row[1], row[2])
+        RobotPlan(robot.id, role_of[robot.id], _COMMANDS[int(row[0])], row[1], row[2])
         for robot, row in zip(home, out.tolist(), strict=True)
     )
     return robots, (None if kicker < 0 else int(kicker)), _MODES[mode]

@@ -140,6 +140,27 @@ def _add_home(regions: F64, values: F64, boxes: I64, p_values: F64, p_boxes: I64
 
 
 @nb.njit(cache=True)
+def _clear(regions: F64, boxes: I64, p_boxes: I64, is_placed: Bools, n_home: int, n: int,
+           skip: int) -> None:  # fmt: skip
+    """Zero what ``_add_home`` and the opponents' regions added, box by box; all at once when
+    the boxes cover the grid (a memset beats clearing overlapping boxes)."""
+    covered = 0
+    for j in range(n):
+        box = p_boxes[j] if j < n_home and is_placed[j] else boxes[j]
+        covered += (box[1] - box[0] + 1) * (box[3] - box[2] + 1)
+    if covered >= regions.size:
+        regions[:] = 0.0
+        return
+    for j in range(n):
+        if j == skip:
+            continue
+        box = p_boxes[j] if j < n_home and is_placed[j] else boxes[j]
+        for iy in range(box[0], box[1] + 1):
+            for ix in range(box[2], box[3] + 1):
+                regions[iy, ix] = 0.0
+
+
+@nb.njit(cache=True)
 def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, n_home: int,
                focal: I64, roles: I64, bx: float, by: float, kicker_at: int, attack: bool,
                placed: F64, is_placed: Bools, taken: F64, n_taken: int, w: F64, c: F64,
@@ -226,7 +247,7 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
         cells[f + 1, 0], cells[f + 1, 1] = best_iy, best_ix
         tx, ty = cell_target(xs[best_ix], ys[best_iy], attack, c)
         targets[f + 1, 0], targets[f + 1, 1] = tx, ty
-        regions[:] = 0.0
+        _clear(regions, boxes, p_boxes, is_placed, n_home, n if attack else n_home, i)
         placed[i, 0], placed[i, 1] = tx, ty
         is_placed[i] = True
         _place(p_values, p_boxes, i, xs, ys, grid, tx, ty, height, radius)

@@ -105,24 +105,23 @@ def plan_step(
     memory = memory or _NO_MEMORY
     watches = monitor(world, memory.watches or {}, memory.t_ns, memory.told or {})
     health = {robot_id: watch.health for robot_id, watch in watches.items()}
-    planned, penalties, roles = world, None, memory.roles
+    penalties, roles, reallocated = None, memory.roles, None
     if params.reallocation >= 0.5:
-        roles = assign_roles(world.field, world.home, health, memory.roles or {}, params)
-        planned = replace(
-            world,
-            home=tuple(replace(r, role=roles[r.id]) for r in world.home if r.id in roles),
+        roles = reallocated = assign_roles(
+            world.field, world.home, health, memory.roles or {}, params
         )
         doubted = [i for i, h in health.items() if h in DOUBTED and i in roles]
         penalties = dict.fromkeys(doubted, params.kicker_penalty_m) if doubted else None
-    if use_fast and planned.ball is not None:
+    if use_fast and world.ball is not None:
         # Imported here, not at the top: the reference alone never loads numba.
         from server.maps import fast  # noqa: PLC0415
 
         robots, kicker, mode = fast.plan_frame(
-            planned, planned.ball, params, memory.mode, memory.kicker, penalties
+            world, world.ball, params, memory.mode, memory.kicker, penalties, reallocated
         )
         notes: tuple[str, ...] = ()
     else:
+        planned = world if reallocated is None else _with_roles(world, reallocated)
         robots, kicker, mode, notes = _reference_frame(planned, params, memory, penalties)
     by_id = {r.id: r for r in robots}
     out = []
@@ -134,8 +133,16 @@ def plan_step(
     plan = Plan(mode, kicker, tuple(out), (time.perf_counter_ns() - start_ns) / 1000.0, notes)
     told = {r.id: r for r in out}
     next_memory = PlannerMemory(mode, kicker, watches, world.t_ns, told, roles)
-    fields = inspect_fields(planned, params, memory) if inspect else None
-    return PlanResult(plan, next_memory, fields)
+    if inspect:
+        planned = world if reallocated is None else _with_roles(world, reallocated)
+        return PlanResult(plan, next_memory, inspect_fields(planned, params, memory))
+    return PlanResult(plan, next_memory, None)
+
+
+def _with_roles(world: WorldState, roles: Mapping[int, Role]) -> WorldState:
+    """The world as reallocation plans it: only the robots with a role, each in its role."""
+    home = tuple(replace(r, role=roles[r.id]) for r in world.home if r.id in roles)
+    return replace(world, home=home)
 
 
 def _reference_frame(

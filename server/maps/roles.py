@@ -12,7 +12,9 @@ do not flicker. The goalie's role is given first, to the available robot nearest
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from functools import lru_cache
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
@@ -43,8 +45,16 @@ PRIORITY: tuple[Role, ...] = (
 
 
 def formation_point(spec: FieldSpec, role: Role) -> Point:
-    fx, fy = FORMATION[role]
-    return (fx * spec.half_length_m, fy * spec.half_width_m)
+    return anchors(spec)[role]
+
+
+@lru_cache(maxsize=16)
+def anchors(spec: FieldSpec) -> dict[Role, Point]:
+    """Every role's formation point on this field (the points roles are assigned by)."""
+    return {
+        role: (fx * spec.half_length_m, fy * spec.half_width_m)
+        for role, (fx, fy) in FORMATION.items()
+    }
 
 
 def assign_roles(
@@ -68,6 +78,9 @@ def assign_roles(
         team.insert(0, Role.GOALIE)
         team.pop()  # the team keeps its size: the last role gives way to the goal
     team = team[: len(available)]
+    points = anchors(spec)
+    if _held_is_best(points, available, current, team, params.role_hysteresis_m):
+        return {r.id: current[r.id] for r in available}
     roles: dict[int, Role] = {}
     if team and team[0] is Role.GOALIE:
         keeper = min(available, key=lambda r: (_cost(spec, r, Role.GOALIE, current, params), r.id))
@@ -76,28 +89,33 @@ def assign_roles(
         team = team[1:]
     if not (available and team):
         return roles
-    at = np.array([(r.x_m, r.y_m) for r in available])
-    anchors = np.array([formation_point(spec, role) for role in team])
-    distance = np.sqrt(((at[:, None, :] - anchors[None, :, :]) ** 2).sum(axis=2))
-    held_column = np.array(
-        [next((k for k, role in enumerate(team) if role is current[r.id]), -1) for r in available]
+    bonus = params.role_hysteresis_m
+    matrix = np.array(
+        [
+            [
+                math.hypot(r.x_m - points[role][0], r.y_m - points[role][1])
+                - (bonus if current[r.id] is role else 0.0)
+                for role in team
+            ]
+            for r in available
+        ]
     )
-    holds = held_column >= 0
-    matrix = distance - params.role_hysteresis_m * (
-        np.arange(len(team))[None, :] == held_column[:, None]
-    )
-    if _held_is_optimal(matrix, held_column, holds, team):
-        for robot, column in zip(available, held_column.tolist(), strict=True):
-            roles[robot.id] = team[column]
-        return roles
-    # Imported here: scipy.optimize is most of a one-shot plan's start-up, and it is only
-    # needed when the held roles might not be the best.
-    from scipy.optimize import linear_sum_assignment  # noqa: PLC0415
-
-    rows, columns = linear_sum_assignment(matrix)
+    rows, columns = _solver()(matrix)
     for row, column in zip(rows.tolist(), columns.tolist(), strict=True):
         roles[available[row].id] = team[column]
     return roles
+
+
+@lru_cache(maxsize=1)
+def _solver() -> Callable[[npt.NDArray[np.float64]], tuple[npt.NDArray[np.intp], ...]]:
+    """scipy's assignment solver, imported on first use: scipy.optimize is most of a one-shot
+    plan's start-up, and a frame whose held roles are already best never needs it."""
+    from scipy.optimize import linear_sum_assignment  # noqa: PLC0415
+
+    return cast(
+        Callable[[npt.NDArray[np.float64]], tuple[npt.NDArray[np.intp], ...]],
+        linear_sum_assignment,
+    )
 
 
 def _cost(
@@ -108,20 +126,37 @@ def _cost(
     return math.dist((robot.x_m, robot.y_m), (x_m, y_m)) - keep
 
 
-def _held_is_optimal(
-    matrix: npt.NDArray[np.float64],
-    held_column: npt.NDArray[np.int64],
-    holds: npt.NDArray[np.bool_],
+def _held_is_best(
+    points: Mapping[Role, Point],
+    available: list[HomeRobot],
+    current: Mapping[int, Role],
     team: list[Role],
+    bonus_m: float,
 ) -> bool:
-    """True when keeping every robot in its held role is an optimal assignment: each robot
-    holds a distinct role of the team and no robot is better off in any other role (then no
-    exchange of roles among several robots can lower the total either)."""
-    if (
-        not holds.all()
-        or len(set(held_column.tolist())) != len(team)
-        or len(team) != len(held_column)
-    ):
+    """True when the assignment below would keep every robot in its role, decided without it:
+    each robot holds a distinct role of the team, no other robot is strictly nearer the goal
+    than the goalie less its bonus, and no robot is strictly better off in another role (then
+    no exchange of roles among several robots can lower the total either). The usual frame."""
+    roles = [current[r.id] for r in available]
+    if len(set(roles)) != len(roles) or sorted(roles, key=PRIORITY.index) != team:
         return False
-    own = matrix[np.arange(len(held_column)), held_column]
-    return bool((matrix >= own[:, None]).all())
+    keeper = next((r for r in available if current[r.id] is Role.GOALIE), None)
+    if keeper is not None:
+        gx, gy = points[Role.GOALIE]
+        kept = math.hypot(keeper.x_m - gx, keeper.y_m - gy) - bonus_m
+        for r in available:
+            if r is not keeper and math.hypot(r.x_m - gx, r.y_m - gy) <= kept:
+                return False
+    others = [role for role in team if role is not Role.GOALIE]
+    for r in available:
+        own = current[r.id]
+        if own is Role.GOALIE:
+            continue
+        ox, oy = points[own]
+        kept = math.hypot(r.x_m - ox, r.y_m - oy) - bonus_m
+        for role in others:
+            if role is not own:
+                x_m, y_m = points[role]
+                if math.hypot(r.x_m - x_m, r.y_m - y_m) <= kept:
+                    return False
+    return True
