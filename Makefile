@@ -11,7 +11,7 @@ WEB := web
 WEB_STAMP := $(WEB)/node_modules/.installed
 CHROMIUM ?= /usr/bin/chromium
 
-.PHONY: run test lint typecheck pytest browser bench experiment clean
+.PHONY: run test types lint typecheck pytest browser bench experiment clean
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,12 +25,16 @@ $(WEB_STAMP): $(WEB)/package.json $(WEB)/package-lock.json
 	touch $(WEB_STAMP)
 
 ## Start the console on the built-in simulator at http://127.0.0.1:8000
-run: $(STAMP) $(WEB_STAMP)
+run: $(STAMP) $(WEB_STAMP) types
 	cd $(WEB) && npm run --silent build
 	$(VENV)/bin/maps-console serve $(ARGS)
 
 ## Install what the tests need, then lint, type-check and run every test
-test: $(STAMP) $(WEB_STAMP) browser lint typecheck pytest
+test: $(STAMP) $(WEB_STAMP) browser types lint typecheck pytest
+
+## The dashboard's TypeScript types (web/src/wire.gen.ts), generated from server/console/schemas.py
+types: $(STAMP) $(WEB_STAMP)
+	$(PY) -m server.console.typegen
 
 # The browser tests drive Debian's Chromium (Playwright never downloads a browser of its own).
 browser:
@@ -40,11 +44,11 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check server benchmarks tests
 	$(VENV)/bin/ruff format --check server benchmarks tests
 
-typecheck: $(STAMP) $(WEB_STAMP)
+typecheck: $(STAMP) $(WEB_STAMP) types
 	$(VENV)/bin/mypy
 	cd $(WEB) && npm run --silent typecheck
 
-pytest: $(STAMP) $(WEB_STAMP)
+pytest: $(STAMP) $(WEB_STAMP) types
 	cd $(WEB) && npm run --silent build
 	$(VENV)/bin/pytest $(ARGS)
 

@@ -24,8 +24,9 @@ from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
 from server.console.sources import SimRadio, SimSource
-from server.console.stream import encode_tick, parse_field_key, select_grid
 from server.console.ticks import Tick
+from server.console.wire import encode_tick
+from server.maps.inspect import parse_field_key, select_grid
 from server.maps.planner import Planner
 from server.radio.frame import encode, frame_from_plan
 from server.snapshot import plan_to_dict, world_to_dict

@@ -16,7 +16,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from server import __version__
-from server.console.routes import api, calibration, dashboard, live, match, pages
+from server.console.routes import ROUTERS
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
@@ -59,14 +59,7 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
     app.state.console = None
     app.state.viser = None
     app.add_exception_handler(RequestValidationError, _validation_error)
-    for router in (
-        api.router,
-        dashboard.router,
-        match.router,
-        calibration.router,
-        live.router,
-        pages.router,
-    ):
+    for router in ROUTERS:
         app.include_router(router)
     return app
 

@@ -8,14 +8,19 @@ from __future__ import annotations
 
 import secrets
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import Field, ValidationError, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from server.console.sources import parse_source
 from server.errors import UserError
+from server.sim.opponents import LAYOUTS
 
 ENV_PREFIX = "MAPS_CONSOLE_"
+Opponents = Literal[LAYOUTS]  # type: ignore[valid-type]
+"""A simulated opposition preset (``server.sim.opponents``)."""
+SIM = "sim"
 
 
 class ConsoleSettings(BaseSettings):
@@ -25,10 +30,10 @@ class ConsoleSettings(BaseSettings):
 
     host: str = "127.0.0.1"
     port: int = Field(8000, ge=0, le=65535)
-    source: str = "sim"
-    """sim | camera:N | video:PATH | frames:DIR"""
-    radio: str = "sim"
-    """sim, or a serial device path or pyserial URL"""
+    source: str = SIM
+    """sim | camera:N | video:PATH | frames:DIR (checked by ``parse_source``)"""
+    radio: Literal["sim"] | str = SIM
+    """sim, or a serial device path (/dev/ttyUSB0, COM3) or pyserial URL (socket://host:port)"""
     baud: int = Field(115200, gt=0, le=4_000_000)
     record: Path | None = Path("recordings")
     """Folder for MCAP recordings; None: recording off."""
@@ -38,7 +43,7 @@ class ConsoleSettings(BaseSettings):
     """Camera rate for the simulator and frame folders."""
     calibration: Path | None = None
     initial: Path | None = None
-    opponents: str = "stationary"
+    opponents: Opponents = "stationary"
     seed: int = Field(0, ge=0)
     stale_after_ms: float = Field(250.0, gt=0, le=10_000)
     fresh_frames_to_resume: int = Field(5, ge=1, le=1000)
@@ -50,6 +55,25 @@ class ConsoleSettings(BaseSettings):
     """Port of the viser 3D view on 127.0.0.1 (0: any free port; -1: no 3D view)."""
     allowed_origins: tuple[str, ...] = ()
     """Extra browser origins allowed on WebSockets (the console's own is always allowed)."""
+
+    @field_validator("source")
+    @classmethod
+    def _source(cls, value: str) -> str:
+        try:
+            return str(parse_source(value))
+        except UserError as error:
+            raise ValueError(str(error).removeprefix(f"--source {value!r}: ")) from None
+
+    @field_validator("radio")
+    @classmethod
+    def _radio(cls, value: str) -> str:
+        port = value.startswith(("/", "COM")) or "://" in value
+        if value != SIM and not (port and value.isprintable() and value.strip() == value):
+            raise ValueError(
+                "expected sim, a serial device path (/dev/ttyUSB0, COM3) or a pyserial URL "
+                "(socket://host:port)"
+            )
+        return value
 
     @field_validator("token")
     @classmethod
@@ -79,4 +103,5 @@ def load_settings(**overrides: Any) -> ConsoleSettings:
     except ValidationError as error:
         first = error.errors()[0]
         where = ".".join(str(part) for part in first["loc"]) or "settings"
-        raise UserError(f"setting {where} ({ENV_PREFIX}{where.upper()}): {first['msg']}") from None
+        message = first["msg"].removeprefix("Value error, ")
+        raise UserError(f"setting {where} ({ENV_PREFIX}{where.upper()}): {message}") from None

@@ -7,8 +7,9 @@ import time
 from server import __version__
 from server.console import schemas
 from server.console.runtime import Console
-from server.console.stream import FIELD_KINDS, PER_ROBOT, PROTOCOL_VERSION
 from server.console.ticks import SimStatus, Tick
+from server.console.wire import FRAME_FORMAT, PROTOCOL_VERSION
+from server.maps.inspect import FIELD_KINDS, KEY_FORMAT, PER_ROBOT
 from server.maps.params import params_schema
 from server.maps.planner import inspect_fields
 from server.snapshot import FIELD_KEYS, plan_to_dict, world_to_dict
@@ -88,18 +89,17 @@ def hello(console: Console) -> schemas.Hello:
     ids = sorted(r.id for r in tick.world.home) if tick is not None else []
     return schemas.Hello(
         protocol=PROTOCOL_VERSION,
-        field={key: getattr(spec, key) for key in FIELD_KEYS},
+        field=schemas.FieldInfo(**{key: getattr(spec, key) for key in FIELD_KEYS}),
         params=params(console).params,
-        fields={
-            "kinds": list(FIELD_KINDS),
-            "per_robot": list(PER_ROBOT),
-            "robots": ids,
-            "elements": _element_names(tick),
-            "key": "<field>[/<robot>][:<element>], e.g. attack_goto/3:clear path",
-            "subscribe": {"type": "subscribe", "fields": ["kick_to"]},
-        },
-        frame_format="binary: 'MF' u8 version u8 n_grids u32 json_len, JSON, grids "
-        "(u8 key_len, key, u16 ny, u16 nx, f32 lo, f32 hi, ny*nx u8); see docs/console.md",
+        fields=schemas.FieldCatalogue(
+            kinds=list(FIELD_KINDS),
+            per_robot=list(PER_ROBOT),
+            robots=ids,
+            elements=_element_names(tick),
+            key=KEY_FORMAT,
+            subscribe=schemas.Subscribe(type="subscribe", fields=["kick_to"]),
+        ),
+        frame_format=FRAME_FORMAT,
     )
 
 

@@ -12,8 +12,8 @@ import numpy.typing as npt
 import viser
 
 from server.console.runtime import Console
-from server.console.stream import parse_field_key, select_grid
 from server.field import FieldSpec
+from server.maps.inspect import parse_field_key, select_grid
 from server.maps.params import PARAM_GROUPS, PARAM_SPECS, ParamError
 from server.maps.planner import inspect_fields
 from server.world import Role, WorldState

@@ -9,7 +9,11 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.console.app import create_app
+from server.console.clock import ManualClock
+from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
+from server.console.sources import SimRadio, SimSource
+from server.console.ticks import Tick
 from tests.console.servers import TOKEN
 
 
@@ -35,3 +39,24 @@ def client(recordings: Path) -> Iterator[TestClient]:
 @pytest.fixture
 def auth() -> dict[str, str]:
     return {"Authorization": f"Bearer {TOKEN}"}
+
+
+class _Wanting:
+    def publish(self, tick: Tick) -> None:
+        return None
+
+    def wants_fields(self) -> bool:
+        return True
+
+
+@pytest.fixture(scope="module")
+def ticks() -> list[Tick]:
+    """A second of the simulated match's ticks, with every working field inspected."""
+    sim = SimSource()
+    clock = ManualClock()
+    loop = MatchLoop(sim, sim.calibration(), SimRadio(sim), clock=clock, publisher=_Wanting())
+    out = []
+    for _ in range(60):
+        out.append(loop.tick())
+        clock.advance(loop.period_ns)
+    return out

@@ -189,5 +189,5 @@ def test_docs_and_page(client: TestClient) -> None:
     assert "ParamsUpdate" in spec["components"]["schemas"]
     page = client.get("/")
     assert page.status_code == 200 and 'data-testid="field-canvas"' in page.text
-    assert client.get("/web/live.js").status_code == 200
+    assert client.get("/web/dashboard.css").status_code == 200
     assert client.get("/web/secrets.txt").status_code == 404

@@ -19,7 +19,7 @@ from mcap.stream_reader import StreamReader
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
-from server.console.stream import decode_frame
+from server.console.wire import decode_frame
 from tests.console.servers import ServeProcess
 
 pytestmark = pytest.mark.slow

@@ -2,32 +2,7 @@
 // click-to-sample colours into the profile, clicked field points for the homography, apply, save.
 
 import { $, Api, el, feedback, takeToken } from "./api.js";
-
-interface ColourInfo {
-  name: string;
-  bgr: [number, number, number];
-  blob: boolean;
-}
-
-interface FieldPoint {
-  name: string;
-  x_m: number;
-  y_m: number;
-}
-
-interface CalibrationInfo {
-  image_size: [number, number];
-  classes: ColourInfo[];
-  field_points: FieldPoint[];
-  saved: string[];
-  has_frame: boolean;
-}
-
-interface Fit {
-  error_m: number;
-  residuals_m: number[];
-  applied: boolean;
-}
+import type { CalibrationInfo, CalibrationSaved, HomographyOut } from "./wire.gen.js";
 
 interface Clicked {
   u: number;
@@ -210,7 +185,7 @@ async function fit(apply: boolean): Promise<void> {
     return { px: [p.u, p.v], field_m: [x, y] };
   });
   if (body.length < 4) throw new Error(`a homography needs at least 4 points, have ${body.length}`);
-  const result = await api.send<Fit>("POST", "/api/calibration/homography", { points: body, apply });
+  const result = await api.send<HomographyOut>("POST", "/api/calibration/homography", { points: body, apply });
   const worst = Math.max(...result.residuals_m);
   const error = $("calib-error");
   error.textContent = `RMS error ${(result.error_m * 1000).toFixed(1)} mm, worst point ${(worst * 1000).toFixed(1)} mm`;
@@ -268,7 +243,7 @@ $("calib-clear-samples").addEventListener("click", () => {
 $("calib-save").addEventListener("click", () =>
   void guarded("save", async () => {
     const name = ($("calib-save-name") as HTMLInputElement).value.trim();
-    const saved = await api.send<{ file: string }>("POST", "/api/calibration/save", { name });
+    const saved = await api.send<CalibrationSaved>("POST", "/api/calibration/save", { name });
     await loadInfo();
     feedback(`saved the calibration in use to ${saved.file}`, true);
   }),

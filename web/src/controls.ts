@@ -2,12 +2,10 @@
 // HALT (button and keyboard: Escape, or H outside a text box), each reporting to the feedback line.
 
 import { Api, el, feedback } from "./api.js";
+import type { ControlOut, SimState } from "./wire.gen.js";
 
-interface ControlOut {
-  state: string;
-  coordination: boolean;
-  sim: { speed: number; opponents: string; failed: number[] } | null;
-}
+/** What the controls show: a control answer, or the same read off a stream frame. */
+type ControlView = Pick<ControlOut, "state" | "coordination"> & { sim: Pick<SimState, "speed" | "opponents" | "failed"> | null };
 
 function $(id: string): HTMLElement {
   const node = document.getElementById(id);
@@ -69,7 +67,7 @@ export class MatchControls {
   }
 
   /** The server's control state into the widgets (without firing their change handlers). */
-  show(out: ControlOut): void {
+  show(out: ControlView): void {
     ($("coordination") as HTMLInputElement).checked = out.coordination;
     if (out.sim) {
       const speed = $("speed") as HTMLSelectElement;

@@ -2,14 +2,9 @@
 // the field centre, +x towards the opponent goal, +y to the left). The canvas has +y down, so y
 // flips; the goals' depth is kept inside the drawing.
 
-export interface FieldSpec {
-  length_m: number;
-  width_m: number;
-  goal_width_m: number;
-  goal_depth_m: number;
-  nx: number;
-  ny: number;
-}
+import type { FieldInfo } from "./wire.gen.js";
+
+export type FieldSpec = FieldInfo;
 
 export interface View {
   scale_px_per_m: number;

@@ -109,8 +109,9 @@ export function buildPicker(
   element: HTMLSelectElement,
 ): () => string {
   kind.replaceChildren(...hello.fields.kinds.map((k) => el("option", { value: k, text: k })));
+  const perRobotKinds: readonly string[] = hello.fields.per_robot;
   const refresh = (): void => {
-    const perRobot = hello.fields.per_robot.includes(kind.value);
+    const perRobot = perRobotKinds.includes(kind.value);
     robot.disabled = !perRobot;
     const current = element.value;
     const names = hello.fields.elements[kind.value] ?? [];
@@ -120,5 +121,5 @@ export function buildPicker(
   robot.replaceChildren(...hello.fields.robots.map((id) => el("option", { value: String(id), text: `robot ${id}` })));
   kind.addEventListener("change", refresh);
   refresh();
-  return () => fieldKey(kind.value, hello.fields.per_robot.includes(kind.value) ? Number(robot.value) : null, element.value || null);
+  return () => fieldKey(kind.value, perRobotKinds.includes(kind.value) ? Number(robot.value) : null, element.value || null);
 }

@@ -4,13 +4,7 @@
 
 import { Api, ApiError, el, feedback } from "./api.js";
 import type { ParamSpec } from "./protocol.js";
-
-interface LogEntry {
-  rev: number;
-  age_s: number;
-  by: string;
-  changes: Record<string, [number, number]>;
-}
+import type { ParamLogEntry, ParamsLog, ParamsOut, Presets as PresetList } from "./wire.gen.js";
 
 interface Row {
   spec: ParamSpec;
@@ -100,7 +94,7 @@ export class ParamsPanel {
       return;
     }
     try {
-      const out = await this.api.send<{ params: ParamSpec[] }>("PUT", "/api/params", { [name]: value });
+      const out = await this.api.send<ParamsOut>("PUT", "/api/params", { [name]: value });
       row.message.textContent = "";
       row.root.classList.remove("refused");
       this.update(out.params, true);
@@ -150,7 +144,7 @@ export class ParamsPanel {
 
   async resetAll(): Promise<void> {
     try {
-      const out = await this.api.send<{ params: ParamSpec[] }>("POST", "/api/params/reset");
+      const out = await this.api.send<ParamsOut>("POST", "/api/params/reset");
       this.update(out.params, true);
       feedback("every parameter back to its default", true);
       void this.poll();
@@ -164,12 +158,12 @@ export class ParamsPanel {
     if (this.polling) return;
     this.polling = true;
     try {
-      const log = await this.api.get<{ rev: number; entries: LogEntry[] }>(`/api/params/log?since=${this.rev}`);
+      const log = await this.api.get<ParamsLog>(`/api/params/log?since=${this.rev}`);
       if (log.entries.length > 0 || log.rev < this.rev) {
         for (const entry of log.entries) this.logList.prepend(this.logItem(entry));
         while (this.logList.children.length > 100) this.logList.lastElementChild?.remove();
         this.rev = log.rev;
-        const params = await this.api.get<{ params: ParamSpec[] }>("/api/params");
+        const params = await this.api.get<ParamsOut>("/api/params");
         this.update(params.params);
       }
     } catch {
@@ -179,7 +173,7 @@ export class ParamsPanel {
     }
   }
 
-  private logItem(entry: LogEntry): HTMLElement {
+  private logItem(entry: ParamLogEntry): HTMLElement {
     const when = new Date(Date.now() - entry.age_s * 1000).toLocaleTimeString();
     const names = Object.entries(entry.changes);
     const text = names.length
@@ -197,7 +191,7 @@ export class Presets {
   ) {}
 
   async refresh(): Promise<void> {
-    const out = await this.api.get<{ presets: string[] }>("/api/presets");
+    const out = await this.api.get<PresetList>("/api/presets");
     const current = this.select.value;
     this.select.replaceChildren(...out.presets.map((name) => el("option", { value: name, text: name })));
     if (out.presets.includes(current)) this.select.value = current;
@@ -220,7 +214,7 @@ export class Presets {
       return;
     }
     try {
-      const out = await this.api.send<{ params: ParamSpec[] }>("POST", `/api/presets/${encodeURIComponent(name)}/load`);
+      const out = await this.api.send<ParamsOut>("POST", `/api/presets/${encodeURIComponent(name)}/load`);
       this.onLoaded(out.params);
       feedback(`preset ${name} loaded`, true);
     } catch (error) {

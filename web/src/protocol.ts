@@ -1,57 +1,11 @@
 // The console's live stream (docs/console.md, "The live stream"): the hello message and the
 // binary frames ("MF" | u8 version | u8 n_grids | u32 json_len | JSON | grids), decoded.
 
-import type { FieldSpec } from "./geometry.js";
+import type { FrameBody, ParamSpecOut } from "./wire.gen.js";
 
-export interface ParamSpec {
-  name: string;
-  group: string;
-  value: number;
-  default: number;
-  min: number;
-  max: number;
-  step: number;
-  unit: string;
-  help: string;
-}
-
-export interface Hello {
-  type: "hello";
-  protocol: number;
-  field: FieldSpec;
-  params: ParamSpec[];
-  fields: { kinds: string[]; per_robot: string[]; robots: number[]; elements: Record<string, string[]> };
-}
-
-/** [id, x_mm, y_mm, theta_mrad, role] */
-export type HomeRow = [number, number, number, number, string];
-/** [id, command, target_x_mm, target_y_mm] */
-export type PlanRow = [number, "goto" | "kick" | "halt", number, number];
-export type Timing = [number, number, number];
-
-export interface LoopEvent {
-  t_ns: number;
-  kind: string;
-  detail: string;
-}
-
-export interface FrameBody {
-  type: "frame";
-  seq: number;
-  t_ns: number;
-  state: string;
-  sent: boolean;
-  coordination: boolean;
-  world: { ball: [number, number] | null; home: HomeRow[]; opponents: [number, number][] };
-  plan: { mode: string; kicker: number | null; robots: PlanRow[]; elapsed_us: number } | null;
-  loop_hz: number;
-  timings: Record<string, Timing>;
-  vision: Record<string, unknown> & { status: string; stale: boolean; home_seen: number; ball_seen: boolean };
-  radio: { link_up: boolean; frames_per_s: number; frames_sent: number; dropped_stale: number; last_error: string | null };
-  sim?: { paused: boolean; speed: number; opponents: string; failed: number[]; clock_s: number; score: [number, number]; holding: boolean };
-  events?: LoopEvent[];
-  chosen?: Record<string, [number, number]>;
-}
+// The messages themselves are generated from server/console/schemas.py (web/src/wire.gen.ts).
+export type { FrameBody, Hello, StreamError, Subscribe, Subscribed } from "./wire.gen.js";
+export type ParamSpec = ParamSpecOut;
 
 export interface Grid {
   key: string;

@@ -6,16 +6,15 @@ from __future__ import annotations
 import asyncio
 import json
 import os
-import re
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 from fastapi import APIRouter, Body, HTTPException, Query, Response, status
-from pydantic import BaseModel, ConfigDict, Field
 
+from server.console import schemas
 from server.console.routes.deps import Authorised, ConsoleDep, in_loop
 from server.console.runtime import Console
 from server.field import FieldSpec
@@ -25,79 +24,43 @@ from server.vision.pipeline import VisionPipeline
 from server.vision.profile import profile_from_samples
 
 router = APIRouter(prefix="/api/calibration", tags=["calibration"])
-_STRICT = ConfigDict(extra="forbid", strict=True)
-NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")
-CLASS_NAME = re.compile(r"^[a-z][a-z0-9_]{0,23}$")
 DIM = 0.35
 """Unclassified pixels are shown at this brightness, so the classes stand out."""
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Channel = Annotated[int, Field(ge=0, le=255)]
-# Lists, not tuples: strict mode takes a tuple only from Python, and bodies arrive parsed.
-BGR = Annotated[list[Channel], Field(min_length=3, max_length=3)]
-XY = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 
 
-class SamplesIn(BaseModel):
-    model_config = _STRICT
-    class_name: str = Field(pattern=CLASS_NAME.pattern)
-    """A profile class (or a new blob class) the samples belong to."""
-    bgr: list[BGR] = Field(min_length=5, max_length=20_000)
-    """The sampled pixels' colours, blue-green-red, as the image shows them."""
-    apply: bool = True
-
-
-class PointPair(BaseModel):
-    model_config = _STRICT
-    px: XY
-    field_m: XY
-
-
-class HomographyIn(BaseModel):
-    model_config = _STRICT
-    points: list[PointPair] = Field(min_length=4, max_length=64)
-    apply: bool = False
-
-
-class ApplyIn(BaseModel):
-    model_config = _STRICT
-    calibration: dict[str, Any]
-    """A calibration in its file form (``GET /api/calibration``'s ``calibration``)."""
-
-
-class SaveIn(BaseModel):
-    model_config = _STRICT
-    name: str = Field(pattern=NAME.pattern)
-
-
-def _field_points() -> list[dict[str, Any]]:
+def _field_points() -> list[schemas.FieldPoint]:
     """The presets offered for clicked points: the field's corners and centre."""
     f = FieldSpec()
     hl, hw = f.half_length_m, f.half_width_m
     corners = [("home left", -hl, hw), ("home right", -hl, -hw)]
     corners += [("far right", hl, -hw), ("far left", hl, hw), ("centre", 0.0, 0.0)]
-    return [{"name": n, "x_m": x, "y_m": y} for n, x, y in corners]
+    return [schemas.FieldPoint(name=n, x_m=x, y_m=y) for n, x, y in corners]
 
 
 def _saved(folder: Path) -> list[str]:
     if not folder.is_dir():
         return []
-    return sorted(p.stem for p in folder.glob("*.json") if p.is_file() and NAME.match(p.stem))
+    return sorted(
+        p.stem
+        for p in folder.glob("*.json")
+        if p.is_file() and schemas.CALIBRATION_NAME.match(p.stem)
+    )
 
 
-def _describe(console: Console) -> dict[str, Any]:
+def _describe(console: Console) -> schemas.CalibrationInfo:
     calibration = console.loop.calibration
     w, h = calibration.image_size
-    return {
-        "calibration": calibration.to_json(),
-        "image_size": [w, h],
-        "classes": [
-            {"name": c.name, "bgr": list(c.bgr), "blob": c.blob}
+    return schemas.CalibrationInfo(
+        calibration=calibration.to_json(),
+        image_size=(w, h),
+        classes=[
+            schemas.ColourClass(name=c.name, bgr=c.bgr, blob=c.blob)
             for c in calibration.profile.classes
         ],
-        "field_points": _field_points(),
-        "saved": _saved(console.settings.calibrations),
-        "has_frame": console.loop.latest_image is not None,
-    }
+        field_points=_field_points(),
+        saved=_saved(console.settings.calibrations),
+        has_frame=console.loop.latest_image is not None,
+    )
 
 
 def overlay_image(frame: npt.NDArray[np.uint8], pipeline: VisionPipeline) -> npt.NDArray[np.uint8]:
@@ -112,7 +75,7 @@ def overlay_image(frame: npt.NDArray[np.uint8], pipeline: VisionPipeline) -> npt
 
 
 @router.get("")
-def get_calibration(console: ConsoleDep) -> dict[str, Any]:
+def get_calibration(console: ConsoleDep) -> schemas.CalibrationInfo:
     """The calibration in use, its colour classes, the field's preset points, saved files."""
     return _describe(console)
 
@@ -150,7 +113,9 @@ def _unprocessable(error: Exception) -> HTTPException:
 
 
 @router.post("/samples", dependencies=Authorised)
-async def samples(console: ConsoleDep, body: Annotated[SamplesIn, Body()]) -> dict[str, Any]:
+async def samples(
+    console: ConsoleDep, body: Annotated[schemas.SamplesIn, Body()]
+) -> schemas.SamplesOut:
     """A new colour profile with ``class_name`` fitted to the sampled colours (the other
     classes kept); applied to vision at the next tick unless ``apply`` is false."""
     calibration = console.loop.calibration
@@ -161,16 +126,18 @@ async def samples(console: ConsoleDep, body: Annotated[SamplesIn, Body()]) -> di
         raise _unprocessable(error) from None
     if body.apply:
         await _apply(console, new, f"colour {body.class_name}: {len(body.bgr)} samples")
-    return {
-        "class_name": body.class_name,
-        "samples": len(body.bgr),
-        "applied": body.apply,
-        "colour_profile": profile.to_json(),
-    }
+    return schemas.SamplesOut(
+        class_name=body.class_name,
+        samples=len(body.bgr),
+        applied=body.apply,
+        colour_profile=profile.to_json(),
+    )
 
 
 @router.post("/homography", dependencies=Authorised)
-async def homography(console: ConsoleDep, body: Annotated[HomographyIn, Body()]) -> dict[str, Any]:
+async def homography(
+    console: ConsoleDep, body: Annotated[schemas.HomographyIn, Body()]
+) -> schemas.HomographyOut:
     """The pixel-to-field homography through the clicked points and its RMS error in metres;
     with ``apply`` vision uses it from the next tick."""
     old = console.loop.calibration
@@ -201,17 +168,19 @@ async def homography(console: ConsoleDep, body: Annotated[HomographyIn, Body()])
     residuals = np.linalg.norm(new.px_to_field(px) - field_m, axis=1)
     if body.apply:
         await _apply(console, new, f"homography from {len(body.points)} points")
-    return {
-        "homography": H.tolist(),
-        "error_m": error_m,
-        "residuals_m": residuals.tolist(),
-        "applied": body.apply,
-        "calibration": new.to_json(),
-    }
+    return schemas.HomographyOut(
+        homography=H.tolist(),
+        error_m=error_m,
+        residuals_m=residuals.tolist(),
+        applied=body.apply,
+        calibration=new.to_json(),
+    )
 
 
 @router.post("/apply", dependencies=Authorised)
-async def apply(console: ConsoleDep, body: Annotated[ApplyIn, Body()]) -> dict[str, Any]:
+async def apply(
+    console: ConsoleDep, body: Annotated[schemas.ApplyIn, Body()]
+) -> schemas.CalibrationInfo:
     """Use a whole calibration (file form) from the next tick; it must be for this camera's
     image size."""
     try:
@@ -223,7 +192,7 @@ async def apply(console: ConsoleDep, body: Annotated[ApplyIn, Body()]) -> dict[s
 
 
 @router.post("/save", dependencies=Authorised)
-def save(console: ConsoleDep, body: Annotated[SaveIn, Body()]) -> dict[str, Any]:
+def save(console: ConsoleDep, body: Annotated[schemas.SaveIn, Body()]) -> schemas.CalibrationSaved:
     """Write the calibration in use to ``<calibrations>/<name>.json`` (``--calibration`` reads
     it back)."""
     folder = console.settings.calibrations
@@ -239,4 +208,6 @@ def save(console: ConsoleDep, body: Annotated[SaveIn, Body()]) -> dict[str, Any]
             status.HTTP_507_INSUFFICIENT_STORAGE,
             f"calibration {body.name}: cannot write it ({error.strerror})",
         ) from None
-    return {"name": body.name, "file": f"{folder.name}/{path.name}", "bytes": len(text)}
+    return schemas.CalibrationSaved(
+        name=body.name, file=f"{folder.name}/{path.name}", bytes=len(text)
+    )

@@ -4,7 +4,7 @@ for the hover probe, the parameter change log and named presets."""
 from __future__ import annotations
 
 import time
-from typing import Annotated, Any
+from typing import Annotated
 
 from fastapi import APIRouter, HTTPException, Path, Query, Request, status
 
@@ -12,7 +12,7 @@ from server import __version__
 from server.console import schemas, views
 from server.console.presets import PresetError, PresetStore
 from server.console.routes.deps import Authorised, ConsoleDep, in_loop
-from server.console.stream import SubscriptionError, parse_field_key, select_field
+from server.maps.inspect import FieldKeyError, parse_field_key, select_field
 from server.maps.planner import inspect_fields
 from server.sim.live import MAX_SPEED
 from server.sim.opponents import LAYOUTS
@@ -22,30 +22,30 @@ PresetName = Annotated[str, Path(min_length=1, max_length=40)]
 
 
 @router.get("/dashboard")
-def dashboard(request: Request, console: ConsoleDep) -> dict[str, Any]:
+def dashboard(request: Request, console: ConsoleDep) -> schemas.DashboardInfo:
     """The dashboard's settings: opposition presets, speed bound, the 3D view's address."""
     viser = getattr(request.app.state, "viser", None)
-    return {
-        "version": __version__,
-        "opponents": list(LAYOUTS),
-        "max_speed": MAX_SPEED,
-        "simulator": console.loop.sim is not None,
-        "viser_url": None if viser is None else viser.url,
-    }
+    return schemas.DashboardInfo(
+        version=__version__,
+        opponents=list(LAYOUTS),
+        max_speed=MAX_SPEED,
+        simulator=console.loop.sim is not None,
+        viser_url=None if viser is None else viser.url,
+    )
 
 
 @router.get("/session", dependencies=Authorised)
-def session() -> dict[str, bool]:
+def session() -> schemas.Session:
     """200 when the token is right (the dashboard enables its controls), 401 otherwise."""
-    return {"ok": True}
+    return schemas.Session(ok=True)
 
 
 @router.get("/fields")
-def fields(console: ConsoleDep, key: Annotated[str, Query(max_length=80)]) -> dict[str, Any]:
+def fields(console: ConsoleDep, key: Annotated[str, Query(max_length=80)]) -> schemas.FieldDetail:
     """A working field of the latest tick, exactly: total, every element and the chosen cell."""
     try:
         parsed = parse_field_key(key)
-    except SubscriptionError as error:
+    except FieldKeyError as error:
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, str(error)) from None
     tick = console.loop.latest
     if tick is None:
@@ -57,42 +57,42 @@ def fields(console: ConsoleDep, key: Annotated[str, Query(max_length=80)]) -> di
     elements = {name: grid.round(4).tolist() for name, grid in found.elements}
     if parsed.element is not None and parsed.element not in elements:
         raise HTTPException(status.HTTP_404_NOT_FOUND, f"{key}: no element {parsed.element!r}")
-    return {
-        "key": str(parsed),
-        "seq": tick.seq,
-        "chosen": None if found.chosen is None else list(found.chosen),
-        "total": found.total.round(4).tolist(),
-        "elements": elements,
-    }
+    return schemas.FieldDetail(
+        key=str(parsed),
+        seq=tick.seq,
+        chosen=found.chosen,
+        total=found.total.round(4).tolist(),
+        elements=elements,
+    )
 
 
 @router.get("/params/log")
-def params_log(console: ConsoleDep, since: Annotated[int, Query(ge=0)] = 0) -> dict[str, Any]:
+def params_log(console: ConsoleDep, since: Annotated[int, Query(ge=0)] = 0) -> schemas.ParamsLog:
     """Every parameter change (newest last) after revision ``since``, with its age."""
     loop = console.loop
     now_ns = time.monotonic_ns()
     entries = [
-        {
-            "rev": c.rev,
-            "t_ns": c.t_ns,
-            "age_s": round((now_ns - c.t_ns) / 1e9, 3),
-            "by": c.by,
-            "changes": {name: list(pair) for name, pair in c.changes.items()},
-        }
+        schemas.ParamLogEntry(
+            rev=c.rev,
+            t_ns=c.t_ns,
+            age_s=round((now_ns - c.t_ns) / 1e9, 3),
+            by=c.by,
+            changes=c.changes,
+        )
         for c in list(loop.param_log)
         if c.rev > since
     ]
-    return {"rev": loop.param_rev, "entries": entries}
+    return schemas.ParamsLog(rev=loop.param_rev, entries=entries)
 
 
 @router.get("/presets")
-def presets(console: ConsoleDep) -> dict[str, list[str]]:
+def presets(console: ConsoleDep) -> schemas.Presets:
     """The saved presets' names."""
-    return {"presets": PresetStore(console.settings.presets).names()}
+    return schemas.Presets(presets=PresetStore(console.settings.presets).names())
 
 
 @router.put("/presets/{name}", dependencies=Authorised)
-async def save_preset(console: ConsoleDep, name: PresetName) -> dict[str, Any]:
+async def save_preset(console: ConsoleDep, name: PresetName) -> schemas.PresetSaved:
     """Save the current parameters (those that differ from the defaults) as ``name``."""
     params = await in_loop(console, lambda: console.loop.params)
     store = PresetStore(console.settings.presets)
@@ -100,7 +100,7 @@ async def save_preset(console: ConsoleDep, name: PresetName) -> dict[str, Any]:
         store.save(name, params)
     except PresetError as error:
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, str(error)) from None
-    return {"saved": name, "params": params.changed(), "presets": store.names()}
+    return schemas.PresetSaved(saved=name, params=params.changed(), presets=store.names())
 
 
 @router.post("/presets/{name}/load", dependencies=Authorised)

@@ -11,7 +11,7 @@ from pydantic import ValidationError
 
 from server.console import views
 from server.console.runtime import Console
-from server.console.schemas import Subscribe
+from server.console.schemas import StreamError, Subscribe, Subscribed
 from server.console.security import origin_allowed
 from server.console.stream import Client
 
@@ -64,7 +64,8 @@ async def _read(
         while True:
             text = await websocket.receive_text()
             reply = _handle(console, client, text)
-            await websocket.send_text(json.dumps(reply))
+            # json.dumps, as before the models: the same text on the wire.
+            await websocket.send_text(json.dumps(reply.model_dump(mode="json")))
     except (WebSocketDisconnect, RuntimeError, KeyError, OSError):
         pass
     finally:
@@ -72,17 +73,14 @@ async def _read(
         client.wake.set()
 
 
-def _handle(console: Console, client: Client, text: str) -> dict[str, object]:
+def _handle(console: Console, client: Client, text: str) -> Subscribed | StreamError:
     if len(text) > MAX_CLIENT_MESSAGE_BYTES:
-        return {
-            "type": "error",
-            "message": f"messages are at most {MAX_CLIENT_MESSAGE_BYTES} bytes",
-        }
+        return StreamError(message=f"messages are at most {MAX_CLIENT_MESSAGE_BYTES} bytes")
     try:
         request = Subscribe.model_validate_json(text)
     except ValidationError as error:
         first = error.errors()[0]
         where = ".".join(str(p) for p in first["loc"]) or "message"
-        return {"type": "error", "message": f"{where}: {first['msg']}"}
+        return StreamError(message=f"{where}: {first['msg']}")
     accepted, rejected = console.hub.subscribe(client, list(request.fields))
-    return {"type": "subscribed", "fields": accepted, "rejected": rejected}
+    return Subscribed(fields=accepted, rejected=rejected)

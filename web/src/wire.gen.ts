@@ -1,0 +1,750 @@
+// Generated from server/console/schemas.py by `python -m server.console.typegen` (make run / make test): do not edit.
+
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "RunState".
+ */
+export type RunState = "running" | "paused" | "halted";
+/**
+ * A home robot's field position (the paper's "robot's position").
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Role".
+ */
+export type Role = "goalie" | "defender" | "left_wing" | "right_wing" | "centre";
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Mode".
+ */
+export type Mode = "attack" | "defend";
+/**
+ * The paper's three robot commands (radio frame v1 cmd 0, 1, 2).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Command".
+ */
+export type Command = "halt" | "goto" | "kick";
+
+/**
+ * Every message of the console's HTTP and WebSocket contract, by name.
+ */
+export interface Wire {
+  ApplyIn: ApplyIn;
+  CalibrationInfo: CalibrationInfo;
+  CalibrationSaved: CalibrationSaved;
+  ControlOut: ControlOut;
+  DashboardInfo: DashboardInfo;
+  FailureIn: FailureIn;
+  FieldDetail: FieldDetail;
+  FrameBody: FrameBody;
+  Health: Health;
+  Hello: Hello;
+  HomographyIn: HomographyIn;
+  HomographyOut: HomographyOut;
+  MatchSettingsIn: MatchSettingsIn;
+  ParamsLog: ParamsLog;
+  ParamsOut: ParamsOut;
+  ParamsUpdate: ParamsUpdate;
+  PresetSaved: PresetSaved;
+  Presets: Presets;
+  Recordings: Recordings;
+  ResetIn: ResetIn;
+  SamplesIn: SamplesIn;
+  SamplesOut: SamplesOut;
+  SaveIn: SaveIn;
+  Session: Session;
+  State: State;
+  StreamError: StreamError;
+  Subscribe: Subscribe;
+  Subscribed: Subscribed;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ApplyIn".
+ */
+export interface ApplyIn {
+  calibration: {
+    [k: string]: unknown;
+  };
+}
+/**
+ * The calibration in use, its colour classes, the field's preset points, saved files.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "CalibrationInfo".
+ */
+export interface CalibrationInfo {
+  calibration: {
+    [k: string]: unknown;
+  };
+  /**
+   * @minItems 2
+   * @maxItems 2
+   */
+  image_size: [number, number];
+  classes: ColourClass[];
+  field_points: FieldPoint[];
+  saved: string[];
+  has_frame: boolean;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ColourClass".
+ */
+export interface ColourClass {
+  name: string;
+  /**
+   * @minItems 3
+   * @maxItems 3
+   */
+  bgr: [number, number, number];
+  blob: boolean;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FieldPoint".
+ */
+export interface FieldPoint {
+  name: string;
+  x_m: number;
+  y_m: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "CalibrationSaved".
+ */
+export interface CalibrationSaved {
+  name: string;
+  file: string;
+  bytes: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ControlOut".
+ */
+export interface ControlOut {
+  state: string;
+  coordination: boolean;
+  sim: SimState | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "SimState".
+ */
+export interface SimState {
+  paused: boolean;
+  speed: number;
+  opponents: string;
+  failed: number[];
+  clock_s: number;
+  goals_for: number;
+  goals_against: number;
+  holding: boolean;
+  truth: {
+    [k: string]: unknown;
+  };
+}
+/**
+ * The dashboard's settings: opposition presets, speed bound, the 3D view's address.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "DashboardInfo".
+ */
+export interface DashboardInfo {
+  version: string;
+  opponents: string[];
+  max_speed: number;
+  simulator: boolean;
+  viser_url: string | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FailureIn".
+ */
+export interface FailureIn {
+  /**
+   * true: the robot stops obeying and stands still
+   */
+  failed: boolean;
+}
+/**
+ * One working field of a tick, exactly (``GET /api/fields``), for the hover probe.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FieldDetail".
+ */
+export interface FieldDetail {
+  key: string;
+  seq: number;
+  chosen: [number, number] | null;
+  total: number[][];
+  elements: {
+    [k: string]: number[][];
+  };
+}
+/**
+ * The JSON part of a binary stream frame (built as a dict by ``server.console.wire``, which a
+ * test proves equal to this model's JSON). Keys the tick does not have are left out.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FrameBody".
+ */
+export interface FrameBody {
+  type: "frame";
+  seq: number;
+  t_ns: number;
+  state: RunState;
+  sent: boolean;
+  coordination: boolean;
+  world: FrameWorld;
+  plan: FramePlan | null;
+  loop_hz: number;
+  timings: {
+    /**
+     * @minItems 3
+     * @maxItems 3
+     */
+    [k: string]: [number, number, number];
+  };
+  vision: VisionHealth;
+  radio: FrameRadio;
+  sim?: FrameSim | null;
+  events?: Event[] | null;
+  chosen?: {
+    /**
+     * @minItems 2
+     * @maxItems 2
+     */
+    [k: string]: [number, number];
+  } | null;
+}
+/**
+ * What vision saw, in integer millimetres and milliradians.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FrameWorld".
+ */
+export interface FrameWorld {
+  ball: [number, number] | null;
+  home: [number, number, number, number, Role][];
+  opponents: [number, number][];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FramePlan".
+ */
+export interface FramePlan {
+  mode: Mode;
+  kicker: number | null;
+  robots: [number, Command, number, number][];
+  elapsed_us: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "VisionHealth".
+ */
+export interface VisionHealth {
+  status: string;
+  error: string | null;
+  detect_us: number;
+  home_seen: number;
+  ball_seen: boolean;
+  stale: boolean;
+  fresh_frames: number;
+  frame_errors: number;
+  source_ended: boolean;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FrameRadio".
+ */
+export interface FrameRadio {
+  link_up: boolean;
+  frames_per_s: number;
+  frames_sent: number;
+  dropped_stale: number;
+  last_error: string | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FrameSim".
+ */
+export interface FrameSim {
+  paused: boolean;
+  speed: number;
+  opponents: string;
+  failed: number[];
+  clock_s: number;
+  /**
+   * @minItems 2
+   * @maxItems 2
+   */
+  score: [number, number];
+  holding: boolean;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Event".
+ */
+export interface Event {
+  t_ns: number;
+  kind: string;
+  detail: string;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Health".
+ */
+export interface Health {
+  status: "ok" | "degraded";
+  version: string;
+  source: string;
+  radio: string;
+  state: string;
+  loop_hz: number;
+  ticks: number;
+  vision_stale: boolean;
+  radio_link_up: boolean;
+  loop_alive: boolean;
+  loop_errors: number;
+  recording: string | null;
+  uptime_s: number;
+  stream_clients: number;
+  stream_lagging: number;
+}
+/**
+ * The first WebSocket message (text): what the frames that follow describe.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Hello".
+ */
+export interface Hello {
+  type: "hello";
+  protocol: number;
+  field: FieldInfo;
+  params: ParamSpecOut[];
+  fields: FieldCatalogue;
+  frame_format: string;
+}
+/**
+ * The field and the planner's grid over it (``server.field.FieldSpec``).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FieldInfo".
+ */
+export interface FieldInfo {
+  length_m: number;
+  width_m: number;
+  goal_width_m: number;
+  goal_depth_m: number;
+  nx: number;
+  ny: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ParamSpecOut".
+ */
+export interface ParamSpecOut {
+  name: string;
+  group: string;
+  value: number;
+  default: number;
+  min: number;
+  max: number;
+  step: number;
+  unit: string;
+  help: string;
+}
+/**
+ * The working fields a client may subscribe to, and their elements.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FieldCatalogue".
+ */
+export interface FieldCatalogue {
+  kinds: ("action_selection" | "kick_to" | "attack_goto" | "defend_goto")[];
+  per_robot: ("action_selection" | "kick_to" | "attack_goto" | "defend_goto")[];
+  robots: number[];
+  elements: {
+    [k: string]: string[];
+  };
+  key: string;
+  subscribe: Subscribe;
+}
+/**
+ * Client to server (text): replace this client's working-field subscriptions.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Subscribe".
+ */
+export interface Subscribe {
+  type: "subscribe";
+  fields: string[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "HomographyIn".
+ */
+export interface HomographyIn {
+  /**
+   * @minItems 4
+   * @maxItems 64
+   */
+  points: [PointPair, PointPair, PointPair, PointPair, ...PointPair[]];
+  apply?: boolean;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "PointPair".
+ */
+export interface PointPair {
+  /**
+   * @minItems 2
+   * @maxItems 2
+   */
+  px: [number, number];
+  /**
+   * @minItems 2
+   * @maxItems 2
+   */
+  field_m: [number, number];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "HomographyOut".
+ */
+export interface HomographyOut {
+  homography: number[][];
+  error_m: number;
+  residuals_m: number[];
+  applied: boolean;
+  calibration: {
+    [k: string]: unknown;
+  };
+}
+/**
+ * Simulator match settings; give any of them. Speed and opponents need the simulator.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "MatchSettingsIn".
+ */
+export interface MatchSettingsIn {
+  speed?: number | null;
+  coordination?: boolean | null;
+  opponents?: ("stationary" | "stationary-wall" | "stationary-spread" | "none" | "chaser") | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ParamsLog".
+ */
+export interface ParamsLog {
+  rev: number;
+  entries: ParamLogEntry[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ParamLogEntry".
+ */
+export interface ParamLogEntry {
+  rev: number;
+  t_ns: number;
+  age_s: number;
+  by: string;
+  changes: {
+    /**
+     * @minItems 2
+     * @maxItems 2
+     */
+    [k: string]: [number, number];
+  };
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ParamsOut".
+ */
+export interface ParamsOut {
+  params: ParamSpecOut[];
+}
+/**
+ * A partial update {name: value}; all or nothing, applied on the next tick.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ParamsUpdate".
+ */
+export interface ParamsUpdate {
+  /**
+   * base field height at the home goal line; 0 at the opponent's [u; group base]
+   */
+  base_ramp_height?: number;
+  /**
+   * extra height at the opponent goal-line corners [u; group base]
+   */
+  base_corner_height?: number;
+  /**
+   * reach of the raised goal-line corners [m; group base]
+   */
+  base_corner_radius_m?: number;
+  /**
+   * peak of an opponent's region in the kick-to field [u; group kick_to]
+   */
+  kick_opponent_height?: number;
+  /**
+   * radius of an opponent's region in the kick-to field [m; group kick_to]
+   */
+  kick_opponent_radius_m?: number;
+  /**
+   * weight of high value continuation from the ball [no unit; group kick_to]
+   */
+  kick_continuation_gain?: number;
+  /**
+   * distance-from-ball dish slope in the kick-to field [u/m; group kick_to]
+   */
+  kick_dish_slope_per_m?: number;
+  /**
+   * peak of every other robot's region in the attack field [u; group attack]
+   */
+  attack_robot_height?: number;
+  /**
+   * radius of every other robot's region (keeps apart) [m; group attack]
+   */
+  attack_robot_radius_m?: number;
+  /**
+   * height of the field-position mask outside a role's zone [u; group attack]
+   */
+  position_mask_height?: number;
+  /**
+   * distance outside the zone at which the mask is full [m; group attack]
+   */
+  position_mask_falloff_m?: number;
+  /**
+   * plateau on cells occluded from the ball by another robot [u; group attack]
+   */
+  clear_path_height?: number;
+  /**
+   * radius within which a robot blocks the line to ball [m; group attack]
+   */
+  clear_path_radius_m?: number;
+  /**
+   * distance-from-robot dish slope in the attack field [u/m; group attack]
+   */
+  attack_dish_slope_per_m?: number;
+  /**
+   * peak of an opponent's (attractive) region in defence [u; group defend]
+   */
+  defend_opponent_height?: number;
+  /**
+   * radius of an opponent's region in defence [m; group defend]
+   */
+  defend_opponent_radius_m?: number;
+  /**
+   * depth of each other home robot's large negative region [u; group defend]
+   */
+  defend_home_height?: number;
+  /**
+   * radius of each other home robot's negative region [m; group defend]
+   */
+  defend_home_radius_m?: number;
+  /**
+   * negative distance-from-robot slope in defence [u/m; group defend]
+   */
+  defend_dish_slope_per_m?: number;
+  /**
+   * how far in front of the marked point, towards goal [m; group defend]
+   */
+  mark_distance_m?: number;
+  /**
+   * we take control when this much nearer than them [m; group control]
+   */
+  control_gain_margin_m?: number;
+  /**
+   * we lose control when this much farther than them [m; group control]
+   */
+  control_lose_margin_m?: number;
+  /**
+   * a new kicker must be this much nearer the ball [m; group control]
+   */
+  kicker_hysteresis_m?: number;
+  /**
+   * how far in front of its goal line the goalie stands [m; group goalie]
+   */
+  goalie_depth_m?: number;
+  /**
+   * depth of the goal area where the goalie clears [m; group goalie]
+   */
+  goal_area_depth_m?: number;
+  /**
+   * half width of the goal area where the goalie clears [m; group goalie]
+   */
+  goal_area_half_width_m?: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "PresetSaved".
+ */
+export interface PresetSaved {
+  saved: string;
+  params: {
+    [k: string]: number;
+  };
+  presets: string[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Presets".
+ */
+export interface Presets {
+  presets: string[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Recordings".
+ */
+export interface Recordings {
+  recording: boolean;
+  current: string | null;
+  files: Recording[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Recording".
+ */
+export interface Recording {
+  name: string;
+  bytes: number;
+  complete: boolean;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ResetIn".
+ */
+export interface ResetIn {
+  /**
+   * None: the same seed again
+   */
+  seed?: number | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "SamplesIn".
+ */
+export interface SamplesIn {
+  class_name: string;
+  /**
+   * @minItems 5
+   * @maxItems 20000
+   */
+  bgr: [
+    [number, number, number],
+    [number, number, number],
+    [number, number, number],
+    [number, number, number],
+    [number, number, number],
+    ...[number, number, number][]
+  ];
+  apply?: boolean;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "SamplesOut".
+ */
+export interface SamplesOut {
+  class_name: string;
+  samples: number;
+  applied: boolean;
+  colour_profile: {
+    [k: string]: unknown;
+  };
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "SaveIn".
+ */
+export interface SaveIn {
+  name: string;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Session".
+ */
+export interface Session {
+  ok: boolean;
+}
+/**
+ * The latest loop tick: what vision saw, what MAPS planned, how long each stage took.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "State".
+ */
+export interface State {
+  seq: number;
+  t_ns: number;
+  state: string;
+  coordination: boolean;
+  sent: boolean;
+  world: {
+    [k: string]: unknown;
+  };
+  plan: {
+    [k: string]: unknown;
+  } | null;
+  timings: {
+    [k: string]: StageTiming;
+  };
+  loop_hz: number;
+  radio: RadioState;
+  vision: VisionHealth;
+  sim: SimState | null;
+  events: Event[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "StageTiming".
+ */
+export interface StageTiming {
+  last_us: number;
+  p50_us: number;
+  p99_us: number;
+}
+/**
+ * One look at the radio link (``server.radio.stats.RadioStats``).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "RadioState".
+ */
+export interface RadioState {
+  port: string;
+  link_up: boolean;
+  frames_sent: number;
+  bytes_sent: number;
+  halt_frames_sent: number;
+  frames_per_s: number;
+  bytes_per_s: number;
+  dropped_stale: number;
+  write_errors: number;
+  bad_plans: number;
+  reconnects: number;
+  last_error: string | null;
+}
+/**
+ * Server to client (text): a message the server could not take; the stream goes on.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "StreamError".
+ */
+export interface StreamError {
+  type: "error";
+  message: string;
+}
+/**
+ * Server to client (text): the answer to a ``subscribe``.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Subscribed".
+ */
+export interface Subscribed {
+  type: "subscribed";
+  fields: string[];
+  rejected: {
+    [k: string]: string;
+  };
+}
