@@ -16,15 +16,18 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, create_model
 
 from server.console.settings import Opponents
-from server.console.ticks import RunState
+from server.console.ticks import RunState, VisionHealth
 from server.maps.inspect import FIELD_KINDS
 from server.maps.params import PARAM_SPECS
+from server.radio.stats import RadioStats
 from server.sim.live import MAX_SPEED
 from server.world import Command, Mode, Role
 
 _STRICT = ConfigDict(extra="forbid", strict=True)
 _SENT = ConfigDict(json_schema_serialization_defaults_required=True)
 """For messages the server sends whole: a field with a default is still always there."""
+# The loop's own frozen dataclasses (``VisionHealth``, ``RadioStats``) are part of the contract as
+# they are: pydantic validates, serialises and describes them like models, with no mirror here.
 FieldKind = Literal[FIELD_KINDS]  # type: ignore[valid-type]
 
 
@@ -72,37 +75,6 @@ class SimState(BaseModel):
     truth: dict[str, Any]
 
 
-class VisionHealth(BaseModel):
-    status: str
-    error: str | None
-    detect_us: float
-    home_seen: int
-    ball_seen: bool
-    stale: bool
-    """No fresh frame for ``stale_after_ms``: the robots are held."""
-    fresh_frames: int
-    frame_errors: int
-    source_ended: bool
-
-
-class RadioState(BaseModel):
-    """One look at the radio link (``server.radio.stats.RadioStats``)."""
-
-    port: str
-    link_up: bool
-    frames_sent: int
-    bytes_sent: int
-    halt_frames_sent: int
-    frames_per_s: float
-    bytes_per_s: float
-    dropped_stale: int
-    """Plans replaced by a newer one before the wire was free (never queued)."""
-    write_errors: int
-    bad_plans: int
-    reconnects: int
-    last_error: str | None
-
-
 class State(BaseModel):
     """The latest loop tick: what vision saw, what MAPS planned, how long each stage took."""
 
@@ -115,7 +87,7 @@ class State(BaseModel):
     plan: dict[str, Any] | None
     timings: dict[str, StageTiming]
     loop_hz: float
-    radio: RadioState
+    radio: RadioStats
     vision: VisionHealth
     sim: SimState | None
     events: list[Event]

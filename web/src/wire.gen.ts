@@ -691,7 +691,7 @@ export interface State {
     [k: string]: StageTiming;
   };
   loop_hz: number;
-  radio: RadioState;
+  radio: RadioStats;
   vision: VisionHealth;
   sim: SimState | null;
   events: Event[];
@@ -706,12 +706,12 @@ export interface StageTiming {
   p99_us: number;
 }
 /**
- * One look at the radio link (``server.radio.stats.RadioStats``).
+ * One look at a link: what went on the wire and what went wrong.
  *
  * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "RadioState".
+ * via the `definition` "RadioStats".
  */
-export interface RadioState {
+export interface RadioStats {
   port: string;
   link_up: boolean;
   frames_sent: number;
