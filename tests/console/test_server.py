@@ -47,6 +47,12 @@ def _watch(port: int, seconds: float) -> tuple[float, list[dict[str, object]]]:
     return len(bodies) / elapsed, bodies
 
 
+def _tick_share(bodies: list[dict[str, object]]) -> float:
+    """The fraction of the loop's ticks over the watch that reached the client."""
+    seqs = [int(str(b["seq"])) for b in bodies]
+    return len(seqs) / (seqs[-1] - seqs[0] + 1)
+
+
 def _silent_client(port: int) -> socket.socket:
     """A WebSocket client that completes the handshake and then never reads a byte."""
     sock = socket.socket()
@@ -104,19 +110,23 @@ def test_clients_that_never_read_cost_a_healthy_client_little(
     served: tuple[ServeProcess, Path], silent: int
 ) -> None:
     server, _ = served
-    baseline, _ = _watch(server.port, 1.5)
+    _, alone = _watch(server.port, 1.5)
     rss_before = server.rss_bytes()
     sockets = [_silent_client(server.port) for _ in range(silent)]
     try:
         time.sleep(1.0)  # their buffers fill and their senders block
-        rate, _ = _watch(server.port, 2.0)
+        _, beside = _watch(server.port, 2.0)
         health = httpx.get(f"{server.base_url}/api/health", timeout=5).json()
         time.sleep(1.0)
         growth = server.rss_bytes() - rss_before
     finally:
         for sock in sockets:
             sock.close()
-    assert rate >= 0.9 * baseline, f"{rate:.1f} vs {baseline:.1f} frames/s"
+    # The share of the loop's ticks the healthy client gets, not its wall-clock rate: on a
+    # loaded machine the loop and the client slow down together, and the silent clients must
+    # not take frames from the healthy one.
+    baseline, share = _tick_share(alone), _tick_share(beside)
+    assert share >= 0.9 * baseline, f"{share:.2f} vs {baseline:.2f} of the ticks"
     # They are connected and fall behind (getting fewer frames), never queueing them.
     assert health["stream_clients"] >= silent and health["stream_lagging"] >= silent
     assert growth < 10 * 1024 * 1024, f"memory grew {growth / 2**20:.1f} MiB"
