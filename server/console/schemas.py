@@ -63,6 +63,61 @@ class Event(BaseModel):
     detail: str
 
 
+class FieldInfo(BaseModel):
+    """The field and the planner's grid over it (``server.field.FieldSpec``)."""
+
+    length_m: float
+    width_m: float
+    goal_width_m: float
+    goal_depth_m: float
+    nx: int
+    ny: int
+
+
+class Point(BaseModel):
+    x: float
+    y: float
+
+
+class HomeSnapshot(BaseModel):
+    id: int
+    x: float
+    y: float
+    theta: float
+    role: Role
+
+
+class WorldSnapshot(BaseModel):
+    """A world in the snapshot form of DESIGN.md §3 (``server.snapshot.world_to_dict``), metres."""
+
+    field: FieldInfo
+    ball: Point | None
+    home: list[HomeSnapshot]
+    opponents: list[Point]
+
+
+class StateWorld(WorldSnapshot):
+    t_ns: int
+
+
+class RobotPlanSnapshot(BaseModel):
+    id: int
+    role: Role
+    command: Command
+    target: Point
+
+
+class PlanSnapshot(BaseModel):
+    """The Plan object of DESIGN.md §3 (``server.snapshot.plan_to_dict``)."""
+
+    mode: Mode
+    kicker: int | None
+    robots: list[RobotPlanSnapshot]
+    elapsed_us: float
+    notes: list[str] | None = None
+    """Only when the planner left notes (the route leaves the key out otherwise)."""
+
+
 class SimState(BaseModel):
     paused: bool
     speed: float
@@ -72,7 +127,8 @@ class SimState(BaseModel):
     goals_for: int
     goals_against: int
     holding: bool
-    truth: dict[str, Any]
+    truth: WorldSnapshot
+    """The simulator's ground truth, to compare with what vision saw."""
 
 
 class State(BaseModel):
@@ -83,8 +139,8 @@ class State(BaseModel):
     state: str
     coordination: bool
     sent: bool
-    world: dict[str, Any]
-    plan: dict[str, Any] | None
+    world: StateWorld
+    plan: PlanSnapshot | None
     timings: dict[str, StageTiming]
     loop_hz: float
     radio: RadioStats
@@ -318,17 +374,6 @@ class CalibrationSaved(BaseModel):
 
 
 # --- the live stream (WS /ws/live, docs/console.md) ---------------------------------------------
-
-
-class FieldInfo(BaseModel):
-    """The field and the planner's grid over it (``server.field.FieldSpec``)."""
-
-    length_m: float
-    width_m: float
-    goal_width_m: float
-    goal_depth_m: float
-    nx: int
-    ny: int
 
 
 class Subscribe(BaseModel):

@@ -1,17 +1,17 @@
 // Generated from server/console/schemas.py by `python -m server.console.typegen` (make run / make test): do not edit.
 
 /**
- * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "RunState".
- */
-export type RunState = "running" | "paused" | "halted";
-/**
  * A home robot's field position (the paper's "robot's position").
  *
  * This interface was referenced by `Wire`'s JSON-Schema
  * via the `definition` "Role".
  */
 export type Role = "goalie" | "defender" | "left_wing" | "right_wing" | "centre";
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "RunState".
+ */
+export type RunState = "running" | "paused" | "halted";
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
  * via the `definition` "Mode".
@@ -140,9 +140,52 @@ export interface SimState {
   goals_for: number;
   goals_against: number;
   holding: boolean;
-  truth: {
-    [k: string]: unknown;
-  };
+  truth: WorldSnapshot;
+}
+/**
+ * A world in the snapshot form of DESIGN.md §3 (``server.snapshot.world_to_dict``), metres.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "WorldSnapshot".
+ */
+export interface WorldSnapshot {
+  field: FieldInfo;
+  ball: Point | null;
+  home: HomeSnapshot[];
+  opponents: Point[];
+}
+/**
+ * The field and the planner's grid over it (``server.field.FieldSpec``).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "FieldInfo".
+ */
+export interface FieldInfo {
+  length_m: number;
+  width_m: number;
+  goal_width_m: number;
+  goal_depth_m: number;
+  nx: number;
+  ny: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Point".
+ */
+export interface Point {
+  x: number;
+  y: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "HomeSnapshot".
+ */
+export interface HomeSnapshot {
+  id: number;
+  x: number;
+  y: number;
+  theta: number;
+  role: Role;
 }
 /**
  * The dashboard's settings: opposition presets, speed bound, the 3D view's address.
@@ -325,20 +368,6 @@ export interface Hello {
   params: ParamSpecOut[];
   fields: FieldCatalogue;
   frame_format: string;
-}
-/**
- * The field and the planner's grid over it (``server.field.FieldSpec``).
- *
- * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "FieldInfo".
- */
-export interface FieldInfo {
-  length_m: number;
-  width_m: number;
-  goal_width_m: number;
-  goal_depth_m: number;
-  nx: number;
-  ny: number;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
@@ -681,12 +710,8 @@ export interface State {
   state: string;
   coordination: boolean;
   sent: boolean;
-  world: {
-    [k: string]: unknown;
-  };
-  plan: {
-    [k: string]: unknown;
-  } | null;
+  world: StateWorld;
+  plan: PlanSnapshot | null;
   timings: {
     [k: string]: StageTiming;
   };
@@ -695,6 +720,40 @@ export interface State {
   vision: VisionHealth;
   sim: SimState | null;
   events: Event[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "StateWorld".
+ */
+export interface StateWorld {
+  field: FieldInfo;
+  ball: Point | null;
+  home: HomeSnapshot[];
+  opponents: Point[];
+  t_ns: number;
+}
+/**
+ * The Plan object of DESIGN.md §3 (``server.snapshot.plan_to_dict``).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "PlanSnapshot".
+ */
+export interface PlanSnapshot {
+  mode: Mode;
+  kicker: number | null;
+  robots: RobotPlanSnapshot[];
+  elapsed_us: number;
+  notes?: string[] | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "RobotPlanSnapshot".
+ */
+export interface RobotPlanSnapshot {
+  id: number;
+  role: Role;
+  command: Command;
+  target: Point;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema

@@ -20,7 +20,8 @@ async def health(console: ConsoleDep) -> schemas.Health:
     return views.health(console)
 
 
-@router.get("/state", tags=["console"])
+# Unset: a plan's ``notes``, which the snapshot form leaves out when there are none.
+@router.get("/state", tags=["console"], response_model_exclude_unset=True)
 def state(console: ConsoleDep) -> schemas.State:
     """The latest tick: world, plan, per-stage timings (p50/p99), radio and vision health."""
     tick = console.loop.latest
