@@ -38,7 +38,7 @@ class Mode(StrEnum):
     DEFEND = "defend"
 
 
-class Health(StrEnum):
+class RobotHealth(StrEnum):
     """A robot's health as the planner's monitor judges it (``server.maps.health``)."""
 
     OK = "ok"
@@ -145,7 +145,7 @@ class RobotPlan(NamedTuple):
     command: Command
     target_x_m: float
     target_y_m: float
-    health: Health = Health.OK
+    health: RobotHealth = RobotHealth.OK
 
 
 class Plan(NamedTuple):

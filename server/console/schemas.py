@@ -21,7 +21,7 @@ from server.maps.inspect import FIELD_KINDS
 from server.maps.params import PARAM_SPECS
 from server.radio.stats import RadioStats
 from server.sim.live import MAX_SPEED
-from server.world import Command, Mode, Role
+from server.world import Command, Mode, RobotHealth, Role
 
 _STRICT = ConfigDict(extra="forbid", strict=True)
 _SENT = ConfigDict(json_schema_serialization_defaults_required=True)
@@ -103,8 +103,11 @@ class StateWorld(WorldSnapshot):
 class RobotPlanSnapshot(BaseModel):
     id: int
     role: Role
+    """The role the planner gave the robot this frame (reallocation may change it)."""
     command: Command
     target: Point
+    health: RobotHealth
+    """The planner's health monitor's judgement (docs/planner.md, "Health and reallocation")."""
 
 
 class PlanSnapshot(BaseModel):
@@ -433,8 +436,8 @@ class StreamError(BaseModel):
 
 HomeRow = tuple[int, int, int, int, Role]
 """[id, x_mm, y_mm, theta_mrad, role]"""
-PlanRow = tuple[int, Command, int, int]
-"""[id, command, target_x_mm, target_y_mm]"""
+PlanRow = tuple[int, Command, int, int, RobotHealth, Role]
+"""[id, command, target_x_mm, target_y_mm, health, role this frame]"""
 Timing = tuple[int, int, int]
 """[last_us, p50_us, p99_us]"""
 

@@ -106,7 +106,15 @@ def frame_body(tick: Tick) -> dict[str, Any]:
             "mode": plan.mode.value,
             "kicker": plan.kicker,
             "robots": [
-                [r.id, r.command.value, _mm(r.target_x_m), _mm(r.target_y_m)] for r in plan.robots
+                [
+                    r.id,
+                    r.command.value,
+                    _mm(r.target_x_m),
+                    _mm(r.target_y_m),
+                    r.health.value,
+                    r.role.value,
+                ]
+                for r in plan.robots
             ],
             "elapsed_us": round(plan.elapsed_us, 1),
         }

@@ -4,7 +4,7 @@ identification of lack of performance of individual robots before re-allocation"
 After TIGERs' rule (a robot whose goal is more than 10 cm away and that has not moved 10 cm in
 a while, while not blocked), judged per robot from what the camera sees and what the last plan
 asked, with time taken from the world's ``t_ns``. Pure: the watch of every robot goes in with
-the world and comes out updated. docs/planner.md, "Health and reallocation", gives the
+the world and comes out updated. docs/planner.md, "RobotHealth and reallocation", gives the
 thresholds and why.
 """
 
@@ -14,7 +14,7 @@ import math
 from collections.abc import Mapping
 from typing import NamedTuple
 
-from server.world import Command, Health, RobotPlan, WorldState
+from server.world import Command, RobotHealth, RobotPlan, WorldState
 
 PROGRESS_M = 0.10
 """Moving this far from where the robot was last seen making progress counts as progress."""
@@ -40,13 +40,13 @@ GAP_NS = 500_000_000
 TELEPORT_M = 0.30
 """A robot that moved this far between two frames was placed by hand (a restart): start anew."""
 
-BAD = (Health.LOCKED, Health.FAILED, Health.KICK_INEFFECTIVE)
+BAD = (RobotHealth.LOCKED, RobotHealth.FAILED, RobotHealth.KICK_INEFFECTIVE)
 
 
 class Watch(NamedTuple):
     """What the monitor remembers of one robot."""
 
-    health: Health
+    health: RobotHealth
     anchor_x_m: float
     anchor_y_m: float
     anchor_t_ns: int
@@ -62,7 +62,7 @@ Watches = Mapping[int, Watch]
 
 
 def _fresh(x_m: float, y_m: float, t_ns: int) -> Watch:
-    return Watch(Health.OK, x_m, y_m, t_ns, x_m, y_m)
+    return Watch(RobotHealth.OK, x_m, y_m, t_ns, x_m, y_m)
 
 
 def monitor(
@@ -97,33 +97,35 @@ def monitor(
             ax, ay, at = x, y, t_ns
         stalled_ns = t_ns - at
         moved = math.dist((x, y), (before.anchor_x_m, before.anchor_y_m)) >= PROGRESS_M
-        health: Health
-        if before.health in (Health.FAILED, Health.LOCKED) and not moved:
+        health: RobotHealth
+        if before.health in (RobotHealth.FAILED, RobotHealth.LOCKED) and not moved:
             # Sticky until it is seen to move: a failed robot sent to its post may be given no
             # goal at all, and standing still then proves nothing.
             ax, ay, at = before.anchor_x_m, before.anchor_y_m, before.anchor_t_ns
             health = before.health
         elif robot.age_ns > UNSEEN_NS:
-            health = Health.FAILED
+            health = RobotHealth.FAILED
         elif stalled_ns >= FAIL_NS:
-            health = Health.LOCKED if _in_contact(world, robot.id, x, y) else Health.FAILED
+            health = (
+                RobotHealth.LOCKED if _in_contact(world, robot.id, x, y) else RobotHealth.FAILED
+            )
         elif stalled_ns >= SUSPECT_NS:
-            health = Health.SUSPECT
+            health = RobotHealth.SUSPECT
         else:
-            health = Health.OK
+            health = RobotHealth.OK
         kick_since, kick_best = -1, math.inf
         if told is not None and told.command is Command.KICK and world.ball is not None:
             distance = math.dist((x, y), (world.ball.x_m, world.ball.y_m))
             kick_since, kick_best = before.kick_since_ns, before.kick_best_m
             if kick_since < 0 or distance < kick_best - KICK_CLOSE_M:
                 kick_since, kick_best = t_ns, distance
-            if t_ns - kick_since >= KICK_NS and health in (Health.OK, Health.SUSPECT):
-                health = Health.KICK_INEFFECTIVE
+            if t_ns - kick_since >= KICK_NS and health in (RobotHealth.OK, RobotHealth.SUSPECT):
+                health = RobotHealth.KICK_INEFFECTIVE
         cooldown = before.cooldown_until_ns
         if health in BAD:
             cooldown = t_ns + COOLDOWN_NS
-        elif health is Health.OK and t_ns < cooldown:
-            health = Health.SUSPECT
+        elif health is RobotHealth.OK and t_ns < cooldown:
+            health = RobotHealth.SUSPECT
         out[robot.id] = Watch(health, ax, ay, at, x, y, kick_since, kick_best, cooldown)
     return out
 

@@ -33,11 +33,11 @@ from server.maps.team import first_placed, support_targets
 from server.world import (
     Ball,
     Command,
-    Health,
     HomeRobot,
     Mode,
     Opponent,
     Plan,
+    RobotHealth,
     RobotPlan,
     Role,
     WorldState,
@@ -46,7 +46,7 @@ from server.world import (
 __all__ = ["FORMATION", "Planner", "PlannerMemory", "formation_point", "plan_step"]
 
 Point = tuple[float, float]
-DOUBTED = (Health.SUSPECT, Health.LOCKED, Health.KICK_INEFFECTIVE)
+DOUBTED = (RobotHealth.SUSPECT, RobotHealth.LOCKED, RobotHealth.KICK_INEFFECTIVE)
 
 
 class PlannerMemory(NamedTuple):

@@ -6,7 +6,7 @@ stopped marking); the roles of the team are shared among the robots left by an o
 assignment (``scipy.optimize.linear_sum_assignment``) on the distance from each robot to each
 role's formation point, less ``role_hysteresis_m`` for the role a robot already holds, so roles
 do not flicker. The goalie's role is given first, to the available robot nearest the home goal
-(or the one holding it). docs/planner.md, "Health and reallocation".
+(or the one holding it). docs/planner.md, "RobotHealth and reallocation".
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import numpy.typing as npt
 
 from server.field import FieldSpec
 from server.maps.params import Params
-from server.world import Health, HomeRobot, Role
+from server.world import HomeRobot, RobotHealth, Role
 
 Point = tuple[float, float]
 
@@ -60,7 +60,7 @@ def anchors(spec: FieldSpec) -> dict[Role, Point]:
 def assign_roles(
     spec: FieldSpec,
     home: tuple[HomeRobot, ...],
-    health: Mapping[int, Health],
+    health: Mapping[int, RobotHealth],
     held: Mapping[int, Role],
     params: Params,
 ) -> dict[int, Role]:
@@ -69,7 +69,7 @@ def assign_roles(
     The team's roles are the input's (one per robot, a goalie added if it has none), in
     ``PRIORITY`` order, as many as there are robots available. ``held`` is last frame's
     assignment (a robot not in it holds its input role)."""
-    available = [r for r in home if health.get(r.id, Health.OK) is not Health.FAILED]
+    available = [r for r in home if health.get(r.id, RobotHealth.OK) is not RobotHealth.FAILED]
     if not available:
         return {}
     current = {r.id: held.get(r.id, r.role) for r in home}

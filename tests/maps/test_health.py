@@ -1,4 +1,4 @@
-"""The health monitor and reallocation (docs/planner.md, "Health and reallocation"), on
+"""The health monitor and reallocation (docs/planner.md, "RobotHealth and reallocation"), on
 sequences of worlds in which the robots that are alive drive towards their targets."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import pytest
 from server.maps.health import FAIL_NS, KICK_NS, SUSPECT_NS
 from server.maps.params import DEFAULT_PARAMS
 from server.maps.planner import Planner
-from server.world import Ball, Command, Health, HomeRobot, Mode, Opponent, Role, WorldState
+from server.world import Ball, Command, HomeRobot, Mode, Opponent, RobotHealth, Role, WorldState
 
 FRAME_NS = 50_000_000  # 20 frames a second
 SPEED_MPS = 0.8
@@ -91,9 +91,11 @@ def test_a_dead_defender_is_found_and_its_opponent_marked_again(use_fast):
     moved = tuple(r if r.id != marker else HomeRobot(r.id, -0.9, 0.5, 0.0, r.role) for r in moved)
     planner.memory = planner.memory._replace(watches=None)
     plans = play(planner, moved, BALL, OPPONENTS, 6.0, dead={marker})
-    frames_to_fail = next(i for i, p in enumerate(plans) if _health(p, marker) is Health.FAILED)
+    frames_to_fail = next(
+        i for i, p in enumerate(plans) if _health(p, marker) is RobotHealth.FAILED
+    )
     assert (frames_to_fail + 1) * FRAME_NS <= FAIL_NS + 2 * FRAME_NS
-    assert _health(plans[frames_to_fail - 10], marker) is Health.SUSPECT
+    assert _health(plans[frames_to_fail - 10], marker) is RobotHealth.SUSPECT
     # Marked again by another robot within a second of the failure being found.
     marked_at = next(
         i for i, p in enumerate(plans)
@@ -105,14 +107,14 @@ def test_a_dead_defender_is_found_and_its_opponent_marked_again(use_fast):
     assert (marked_at - frames_to_fail) * FRAME_NS <= 1_000_000_000
     # And the dead robot is in no field: its region no longer "marks" for the others.
     last = plans[-1]
-    assert last.for_robot(marker).health is Health.FAILED
+    assert last.for_robot(marker).health is RobotHealth.FAILED
 
 
 def test_without_reallocation_the_failure_is_reported_but_nothing_changes():
     planner = Planner(OFF)
     home = FULL_TEAM
     plans = play(planner, home, BALL, OPPONENTS, 5.0, dead={1})
-    assert plans[-1].for_robot(1).health is Health.FAILED
+    assert plans[-1].for_robot(1).health is RobotHealth.FAILED
     assert all(p.for_robot(1).role is Role.DEFENDER for p in plans)
     assert {r.role for r in plans[-1].robots} == set(Role)
 
@@ -130,9 +132,9 @@ def test_a_missing_goalie_is_replaced_by_the_robot_nearest_the_goal(use_fast):
 
 def test_a_dead_goalie_is_replaced():
     plans = play(Planner(), FULL_TEAM, (-0.2, 0.5), ((0.3, 0.3),), 5.0, dead={0})
-    assert plans[-1].for_robot(0).health is Health.FAILED
+    assert plans[-1].for_robot(0).health is RobotHealth.FAILED
     keeper = [
-        r for r in plans[-1].robots if r.role is Role.GOALIE and r.health is not Health.FAILED
+        r for r in plans[-1].robots if r.role is Role.GOALIE and r.health is not RobotHealth.FAILED
     ]
     assert len(keeper) == 1 and keeper[0].id != 0
     assert keeper[0].target_x_m < -1.1  # and it goes in goal
@@ -160,7 +162,7 @@ def test_a_wedged_kicker_loses_the_ball_to_the_next_robot():
     first = plans[0].kicker
     doubted = next(
         i for i, p in enumerate(plans)
-        if p.for_robot(first).health in (Health.KICK_INEFFECTIVE, Health.SUSPECT)
+        if p.for_robot(first).health in (RobotHealth.KICK_INEFFECTIVE, RobotHealth.SUSPECT)
     )  # fmt: skip
     assert doubted * FRAME_NS <= max(KICK_NS, SUSPECT_NS) + FRAME_NS
     assert any(p.kicker not in (None, first) for p in plans[doubted:])
@@ -172,4 +174,4 @@ def test_a_robot_held_against_another_is_locked_not_failed():
     home = _team((0, -1.25, 0.0, Role.GOALIE), (1, -0.4, 0.0, Role.DEFENDER))
     # An opponent leaning on the defender; the defender is told to go somewhere and cannot.
     plans = play(Planner(), home, (0.6, 0.0), ((-0.28, 0.0),), 5.0, dead={1})
-    assert plans[-1].for_robot(1).health is Health.LOCKED
+    assert plans[-1].for_robot(1).health is RobotHealth.LOCKED

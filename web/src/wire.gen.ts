@@ -24,6 +24,13 @@ export type Mode = "attack" | "defend";
  * via the `definition` "Command".
  */
 export type Command = "halt" | "goto" | "kick";
+/**
+ * A robot's health as the planner's monitor judges it (``server.maps.health``).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "RobotHealth".
+ */
+export type RobotHealth = "ok" | "suspect" | "locked" | "failed" | "kick_ineffective";
 
 /**
  * Every message of the console's HTTP and WebSocket contract, by name.
@@ -279,7 +286,7 @@ export interface FrameWorld {
 export interface FramePlan {
   mode: Mode;
   kicker: number | null;
-  robots: [number, Command, number, number][];
+  robots: [number, Command, number, number, RobotHealth, Role][];
   elapsed_us: number;
 }
 /**
@@ -526,9 +533,9 @@ export interface ParamsUpdate {
    */
   kick_continuation_gain?: number;
   /**
-   * distance-from-ball dish slope in the kick-to field [u/m; group kick_to]
+   * distance-from-ball dish (per m squared), kick-to field [u/m^2; group kick_to]
    */
-  kick_dish_slope_per_m?: number;
+  kick_dish_per_m2?: number;
   /**
    * peak of every other robot's region in the attack field [u; group attack]
    */
@@ -554,9 +561,9 @@ export interface ParamsUpdate {
    */
   clear_path_radius_m?: number;
   /**
-   * distance-from-robot dish slope in the attack field [u/m; group attack]
+   * distance-from-robot dish (per m squared), attack [u/m^2; group attack]
    */
-  attack_dish_slope_per_m?: number;
+  attack_dish_per_m2?: number;
   /**
    * peak of an opponent's (attractive) region in defence [u; group defend]
    */
@@ -574,9 +581,9 @@ export interface ParamsUpdate {
    */
   defend_home_radius_m?: number;
   /**
-   * negative distance-from-robot slope in defence [u/m; group defend]
+   * negative distance-from-robot dish (per m squared) [u/m^2; group defend]
    */
-  defend_dish_slope_per_m?: number;
+  defend_dish_per_m2?: number;
   /**
    * how far in front of the marked point, towards goal [m; group defend]
    */
@@ -593,6 +600,22 @@ export interface ParamsUpdate {
    * a new kicker must be this much nearer the ball [m; group control]
    */
   kicker_hysteresis_m?: number;
+  /**
+   * no two targets nearer than this (a robot's width) [m; group team]
+   */
+  target_spacing_m?: number;
+  /**
+   * 1: failed robots leave the fields and roles are reassigned; 0: off [no unit; group team]
+   */
+  reallocation?: number;
+  /**
+   * a robot keeps its role unless a swap saves this much [m; group team]
+   */
+  role_hysteresis_m?: number;
+  /**
+   * added to a suspect, locked or ineffective robot's kick claim [m; group team]
+   */
+  kicker_penalty_m?: number;
   /**
    * how far in front of its goal line the goalie stands [m; group goalie]
    */
@@ -754,6 +777,7 @@ export interface RobotPlanSnapshot {
   role: Role;
   command: Command;
   target: Point;
+  health: RobotHealth;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
