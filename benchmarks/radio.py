@@ -9,8 +9,9 @@ from __future__ import annotations
 import struct
 
 from benchmarks.harness import Case, median_us
+from server.radio.decoder import FrameDecoder
 from server.radio.demo import demo_world_and_plan
-from server.radio.frame import FrameDecoder, encode, frame_from_plan
+from server.radio.frame import encode, frame_from_plan
 from server.radio.link import wire_time_ns
 
 _PAYLOAD_5V5 = struct.Struct("<BBHIhhB" + "BBhhhhh" * 5 + "B" + "hh" * 5)

@@ -23,7 +23,7 @@ from server.console.app import create_app
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
-from server.console.sources import SimRadio, SimSource
+from server.console.sim_source import SimSource, sim_radio
 from server.console.stream import encode_tick, parse_field_key, select_grid
 from server.console.ticks import Tick
 from server.maps.planner import Planner
@@ -58,7 +58,9 @@ def _recorded_frames(n: int) -> tuple[SimSource, list[tuple[int, np.ndarray]], l
     """Frames of a simulated match in play (rendered once), and the ticks the loop made."""
     sim = SimSource()
     clock = ManualClock()
-    loop = MatchLoop(sim, sim.calibration(), SimRadio(sim), clock=clock, publisher=_Wanting())
+    loop = MatchLoop(
+        sim, sim.calibration(), sim_radio(sim), sim=sim, clock=clock, publisher=_Wanting()
+    )
     frames: list[tuple[int, np.ndarray]] = []
     ticks: list[Tick] = []
     for _ in range(60):  # past the kick-off hold

@@ -87,11 +87,6 @@ class FieldSpec:
         """Centre of the home goal mouth (on the goal line at -x)."""
         return (-self.half_length_m, 0.0)
 
-    def with_grid(self, nx: int, ny: int) -> FieldSpec:
-        return FieldSpec(
-            self.length_m, self.width_m, self.goal_width_m, self.goal_depth_m, nx=nx, ny=ny
-        )
-
     def inside_walls(self, x_m: float, y_m: float, margin_m: float = 0.0) -> bool:
         """Whether a point lies within the walls (not counting the goals), shrunk by margin."""
         return (

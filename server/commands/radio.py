@@ -15,8 +15,9 @@ import time
 from typing import Any
 
 from server.errors import UserError
+from server.radio.decoder import FrameDecoder
 from server.radio.demo import demo_world_and_plan
-from server.radio.frame import FrameDecoder, FrameError, RadioFrame, decode
+from server.radio.frame import FrameError, RadioFrame, decode
 from server.radio.link import SerialLink, open_port, read_chunk
 
 OPEN_TIMEOUT_S = 2.0

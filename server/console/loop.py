@@ -2,9 +2,10 @@
 
 Each tick: read a frame -> vision -> world -> plan -> radio -> record -> publish, timed per
 stage. It owns the devices in its own thread and survives a bad frame, a stalled camera or a
-lost radio; stale vision (no fresh frame for 250 ms) halts the robots until 5 fresh frames have
-come. Operators' requests (parameters, match control) are queued and applied at the start of the
-next tick, so the loop's state is only ever touched by its own thread.
+lost radio; stale vision (``VisionGate``) halts the robots. Operators' requests (parameters,
+match control) are queued and applied at the start of the next tick, so the loop's state is
+only ever touched by its own thread. It cannot tell the simulator from the field: a simulated
+world is only the ``SimControls`` it may hold.
 """
 
 from __future__ import annotations
@@ -12,16 +13,15 @@ from __future__ import annotations
 import threading
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from concurrent.futures import Future
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from server.console.clock import Clock, MonotonicClock
-from server.console.sources import LoopSource, SimRadio, SimSource
+from server.console.controls import LoopSource, SimControls
 from server.console.ticks import (
     LoopEvent,
     ParamChange,
@@ -30,13 +30,13 @@ from server.console.ticks import (
     SimStatus,
     Tick,
     TickRecorder,
-    VisionHealth,
 )
 from server.console.timings import StageTimings
-from server.maps.params import PARAM_SPECS, Params
+from server.console.vision_gate import VisionGate
+from server.maps.control_arm import control_arm_plan
+from server.maps.params import DEFAULT_PARAMS, PARAM_SPECS, Params
 from server.maps.planner import Inspection, Planner
 from server.radio.interface import RadioLink
-from server.sim.engine import control_arm_plan
 from server.vision.calibration import Calibration
 from server.vision.identify import Detections
 from server.vision.pipeline import VisionPipeline, VisionResult
@@ -51,19 +51,6 @@ EVENTS_KEPT = 20
 PARAM_LOG_KEPT = 200
 
 
-@dataclass
-class _Stale:
-    stale: bool = True
-    """Until the first fresh frames arrive, the robots wait."""
-    last_fresh_ns: int | None = None
-    fresh: int = 0
-    errors: int = 0
-    last_halt_ns: int | None = None
-    source_ended: bool = False
-    events_seen: int = 0
-    recent: deque[LoopEvent] = field(default_factory=lambda: deque(maxlen=EVENTS_KEPT))
-
-
 class MatchLoop:
     """One match: a source, the vision pipeline, the planner and a radio, joined tick by tick."""
 
@@ -71,8 +58,9 @@ class MatchLoop:
         self,
         source: LoopSource,
         calibration: Calibration,
-        radio: RadioLink | SimRadio,
+        radio: RadioLink,
         *,
+        sim: SimControls | None = None,
         planner: Planner | None = None,
         clock: Clock | None = None,
         publisher: Publisher | None = None,
@@ -89,15 +77,13 @@ class MatchLoop:
         self.publisher = publisher
         self.recorder = recorder
         self.period_ns = round(1e9 / fps)
-        self.stale_after_ns = round(stale_after_ms * NS_PER_MS)
-        self.fresh_to_resume = fresh_to_resume
-        self.sim = source if isinstance(source, SimSource) else None
-        if initial is None and self.sim is not None:
-            initial = self.sim.truth()
+        self.gate = VisionGate(round(stale_after_ms * NS_PER_MS), fresh_to_resume)
+        self.sim = sim
+        if initial is None and sim is not None:
+            initial = sim.truth()
         self.pipeline = VisionPipeline(calibration, initial=initial)
-        self._initial = initial
-        if self.sim is not None:
-            self.sim.on_restart = self.planner.reset
+        if sim is not None:
+            sim.on_restart = self.planner.reset
         self.state = RunState.RUNNING
         self.coordination = True
         self.timings = StageTimings()
@@ -105,7 +91,8 @@ class MatchLoop:
         self.seq = 0
         self.errors = 0
         self.last_error: str | None = None
-        self._v = _Stale()
+        self._last_halt_ns: int | None = None
+        self._recent: deque[LoopEvent] = deque(maxlen=EVENTS_KEPT)
         self._pending: deque[tuple[Callable[[], Any], Future[Any]]] = deque()
         self._lock = threading.Lock()
         self._stop = threading.Event()
@@ -137,13 +124,15 @@ class MatchLoop:
     def params(self) -> Params:
         return self.planner.params
 
-    def set_params(self, params: Params, changes: dict[str, float], by: str) -> Future[Any]:
-        """Use ``params`` from the next tick on (thread-safe)."""
-        return self.call(lambda: self.apply_params(params, changes, by))
-
-    def apply_params(self, params: Params, changes: dict[str, float], by: str) -> None:
-        """Use ``params`` from now on; call in the loop's thread. Recorded with who asked."""
+    def update_params(
+        self, changes: Mapping[str, float], by: str, *, from_defaults: bool = False
+    ) -> Params:
+        """The one way the weights change (REST, reset, presets, the 3D view's sliders):
+        ``changes`` applied to the current weights (or to the defaults), all or nothing, logged
+        with who asked (``by``) and recorded. Call in the loop's thread (through ``call``);
+        a bad value raises ParamError (a ValueError) naming it, and nothing changes."""
         old = self.planner.params
+        params = (DEFAULT_PARAMS if from_defaults else old).updated(changes)
         diff = {
             spec.name: (float(getattr(old, spec.name)), float(getattr(params, spec.name)))
             for spec in PARAM_SPECS
@@ -154,8 +143,9 @@ class MatchLoop:
             self.param_rev += 1
             self.param_log.append(ParamChange(self.param_rev, self.clock.now_ns(), by, diff))
         if self.recorder is not None:
-            self.recorder.record_params(self.clock.now_ns(), params, changes, by)
+            self.recorder.record_params(self.clock.now_ns(), params, dict(changes), by)
         self._event("params", f"{by}: {', '.join(sorted(changes)) or 'all to defaults'}")
+        return params
 
     @property
     def calibration(self) -> Calibration:
@@ -177,12 +167,12 @@ class MatchLoop:
     def start(self) -> None:
         self._set_state(RunState.RUNNING, "start")
         if self.sim is not None:
-            self.sim.simulator.resume()
+            self.sim.resume()
 
     def pause(self) -> None:
         self._set_state(RunState.PAUSED, "pause")
         if self.sim is not None:
-            self.sim.simulator.pause()
+            self.sim.pause()
 
     def reset(self, seed: int | None = None) -> None:
         self.planner.reset()
@@ -191,7 +181,7 @@ class MatchLoop:
             self._restart_tracking(self.sim.truth())
         else:
             self.pipeline.tracker.reset()
-        self._v.stale, self._v.fresh, self._v.events_seen = True, 0, 0
+        self.gate.restart()
         self._event("reset", "" if seed is None else f"seed {seed}")
 
     def set_opponents(self, preset: str) -> None:
@@ -199,11 +189,11 @@ class MatchLoop:
         sim.set_opponents(preset)
         self.planner.reset()
         self._restart_tracking(sim.truth())
-        self._v.stale, self._v.fresh, self._v.events_seen = True, 0, 0
+        self.gate.restart()
         self._event("opponents", preset)
 
     def set_speed(self, speed: float) -> None:
-        self._need_sim("speed").simulator.speed = speed
+        self._need_sim("speed").set_speed(speed)
 
     def set_coordination(self, on: bool) -> None:
         self.coordination = on
@@ -211,14 +201,10 @@ class MatchLoop:
         self._event("coordination", "on" if on else "off")
 
     def set_failure(self, robot_id: int, failed: bool) -> None:
-        sim = self._need_sim("failure injection")
-        if failed:
-            sim.simulator.inject_failure(robot_id)
-        else:
-            sim.simulator.repair(robot_id)
+        self._need_sim("failure injection").set_failure(robot_id, failed)
         self._event("failure" if failed else "repair", f"robot {robot_id}")
 
-    def _need_sim(self, what: str) -> SimSource:
+    def _need_sim(self, what: str) -> SimControls:
         if self.sim is None:
             raise LookupError(f"{what} needs the simulator (--source sim)")
         return self.sim
@@ -229,7 +215,7 @@ class MatchLoop:
     def _set_state(self, state: RunState, reason: str) -> None:
         if state is not RunState.RUNNING:
             self.radio.halt()
-            self._v.last_halt_ns = self.clock.now_ns()
+            self._last_halt_ns = self.clock.now_ns()
         if state is not self.state:
             self._event(state.value, reason)
         self.state = state
@@ -237,10 +223,10 @@ class MatchLoop:
     def _event(self, kind: str, detail: str = "") -> None:
         event = LoopEvent(self.clock.now_ns(), kind, detail)
         self._tick_events.append(event)
-        self._v.recent.append(event)
+        self._recent.append(event)
 
     def recent_events(self) -> list[LoopEvent]:
-        return list(self._v.recent)
+        return list(self._recent)
 
     # --- the thread ------------------------------------------------------------------------------
 
@@ -273,7 +259,7 @@ class MatchLoop:
                 self.errors += 1
                 self.last_error = f"{type(error).__name__}: {error}"
                 self.radio.halt()
-                self._v.stale, self._v.fresh = True, 0
+                self.gate.restart()
             now_ns = self.clock.now_ns()
             if not self.source.paced:
                 next_ns = now_ns
@@ -311,7 +297,7 @@ class MatchLoop:
             plan, fields = self._plan(world)
         t3 = time.perf_counter_ns()
         sent = self._send(plan, world, start_ns)
-        radio_tx = self.radio.pump() if isinstance(self.radio, SimRadio) else b""
+        radio_tx = self.radio.written()
         t4 = time.perf_counter_ns()
         us.update(capture=(t1 - t0) / 1e3, vision=(t2 - t1) / 1e3, plan=(t3 - t2) / 1e3)
         us["radio"] = (t4 - t3) / 1e3
@@ -324,7 +310,7 @@ class MatchLoop:
             sent=sent,
             state=self.state,
             coordination=self.coordination,
-            vision=self._health(result),
+            vision=self.gate.health(result),
             timings=self.timings.stats()
             if self.seq % 10 == 0 or self.latest is None
             else (self.latest.timings),
@@ -355,8 +341,8 @@ class MatchLoop:
             return CapturedFrame(-1, self.clock.now_ns(), None, f"capture failed: {error}")
         if frame is not None and frame.image is not None:
             self.latest_image = frame.image
-        if frame is None and not self._v.source_ended:
-            self._v.source_ended = True
+        if frame is None and not self.gate.source_ended:
+            self.gate.source_ended = True
             self._event("source_ended", self.source.name)
         return frame
 
@@ -375,22 +361,9 @@ class MatchLoop:
             )
         else:
             result = self.pipeline.process(frame.image, frame.t_ns)
-        v = self._v
-        fresh = result.ok and result.status in (FrameStatus.TRACKED, FrameStatus.RESET)
-        if not fresh:
-            v.errors += 1
-        if fresh:
-            v.last_fresh_ns = now_ns
-            if v.stale:
-                v.fresh += 1
-                if v.fresh >= self.fresh_to_resume:
-                    v.stale, v.fresh = False, 0
-                    self._event("vision_fresh", f"{self.fresh_to_resume} fresh frames")
-        elif not v.stale and (
-            v.last_fresh_ns is None or now_ns - v.last_fresh_ns > self.stale_after_ns
-        ):
-            v.stale, v.fresh = True, 0
-            self._event("vision_stale", result.error or "no fresh frame")
+        change = self.gate.observe(result, now_ns)
+        if change is not None:
+            self._event(*change)
         self._last_result = result
         return result
 
@@ -406,64 +379,25 @@ class MatchLoop:
             return None, None
 
     def _send(self, plan: Plan | None, world: WorldState, now_ns: int) -> bool:
-        v = self._v
+        gate = self.gate
         holding = self.sim is not None and self.sim.holding
-        go = (
-            self.state is RunState.RUNNING
-            and not v.stale
-            and not holding
-            and plan is not None
-            and not v.source_ended
-        )
+        go = self.state is RunState.RUNNING and not (gate.stale or holding or gate.source_ended)
         if go and plan is not None:
             self.radio.send(plan, world)
-            v.last_halt_ns = None
+            self._last_halt_ns = None
             return True
-        if v.last_halt_ns is None or now_ns - v.last_halt_ns >= HALT_REPEAT_NS:
+        if self._last_halt_ns is None or now_ns - self._last_halt_ns >= HALT_REPEAT_NS:
             self.radio.halt()
-            v.last_halt_ns = now_ns
+            self._last_halt_ns = now_ns
         return False
 
     def _blank_world(self) -> WorldState:
         return self.pipeline.tracker.world()
 
-    def _health(self, result: VisionResult | None) -> VisionHealth:
-        v = self._v
-        if result is None:
-            return VisionHealth("none", None, 0.0, 0, False, v.stale, v.fresh, v.errors, False)
-        return VisionHealth(
-            status=result.status.value,
-            error=result.error,
-            detect_us=result.detect_us,
-            home_seen=sum(1 for age in result.home_ages_ns.values() if age == 0),
-            ball_seen=result.world.ball is not None and result.world.ball.age_ns == 0,
-            stale=v.stale,
-            fresh_frames=v.fresh,
-            frame_errors=v.errors,
-            source_ended=v.source_ended,
-        )
-
     def _sim_events(self) -> None:
-        if self.sim is None:
-            return
-        events = self.sim.simulator.match.events
-        for clock_s, event in events[self._v.events_seen :]:
-            self._event(str(event.value), f"at {clock_s:.1f} s")
-        self._v.events_seen = len(events)
+        if self.sim is not None:
+            for kind, detail in self.sim.take_events():
+                self._event(kind, detail)
 
     def sim_status(self) -> SimStatus | None:
-        if self.sim is None:
-            return None
-        sim = self.sim.simulator
-        match = sim.match
-        return SimStatus(
-            paused=sim.paused,
-            speed=sim.speed,
-            opponents=self.sim.opponents,
-            failed=tuple(sorted(match.failed)),
-            clock_s=match.referee.clock_s,
-            goals_for=match.metrics.goals_for,
-            goals_against=match.metrics.goals_against,
-            holding=self.sim.holding,
-            truth=self.sim.truth(),
-        )
+        return None if self.sim is None else self.sim.status()

@@ -12,7 +12,8 @@ from server.commands.vision import load_initial
 from server.console.loop import MatchLoop
 from server.console.recorder import Recorder
 from server.console.settings import ConsoleSettings
-from server.console.sources import SimRadio, SimSource, open_source, parse_source
+from server.console.sim_source import SimSource, sim_radio
+from server.console.sources import open_source, parse_source
 from server.console.stream import Broadcaster
 from server.errors import UserError
 from server.maps.planner import Planner, warm_up
@@ -53,11 +54,12 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         seed=settings.seed,
     )
     try:
-        radio: RadioLink | SimRadio
+        sim = source if isinstance(source, SimSource) else None
+        radio: RadioLink
         if settings.radio == "sim":
-            if not isinstance(source, SimSource):
+            if sim is None:
                 raise UserError("--radio sim drives the simulated robots: it needs --source sim")
-            radio = SimRadio(source)
+            radio = sim_radio(sim)
         else:
             radio = SerialLink(settings.radio, baud=settings.baud)
         initial = None if settings.initial is None else load_initial(str(settings.initial))
@@ -85,6 +87,7 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         source,
         calibration,
         radio,
+        sim=sim,
         planner=Planner(),
         publisher=hub,
         recorder=recorder,

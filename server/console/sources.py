@@ -1,31 +1,21 @@
 """Frame sources for the loop (DESIGN.md §3 ``--source``): simulator, camera, video, folder.
 
-The simulator source is the embedded default: the live simulator (``server.sim.live``) steps in
-lockstep with the loop, its camera renders the true world, and the real vision reads the frames;
-the radio bytes go back to its robots' firmware. A camera is read in its own thread, latest wins,
-so a stalled camera never blocks the loop.
+The simulator source is the embedded default (``server.console.sim_source``). A camera is read
+in its own thread, latest wins, so a stalled camera never blocks the loop.
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
+from server.console.controls import LoopSource
+from server.console.sim_source import SimSource
 from server.errors import UserError
-from server.radio.pipe import PipeLink
-from server.radio.stats import RadioStats
-from server.sim.camera import SimCamera
-from server.sim.engine import MatchConfig
-from server.sim.live import Simulator
-from server.sim.opponents import LAYOUTS
 from server.vision.calibration import Calibration, load_calibration
 from server.vision.sources import CapturedFrame, FolderSource, FrameSource, VideoSource
-from server.world import Plan, WorldState
 
 SOURCE_KINDS = ("sim", "camera", "video", "frames")
 CAMERA_WAIT_S = 0.1
@@ -55,78 +45,6 @@ def parse_source(text: str) -> SourceSpec:
     if kind == "camera" and not arg.isdigit():
         raise UserError(f"--source {text!r}: the camera must be a device number (camera:0)")
     return SourceSpec(kind, arg)
-
-
-class SimSource:
-    """The live simulator seen through its own camera; one frame per ``read`` at ``fps``.
-
-    Frame times run on their own counter (speed x frame period per frame), so they keep rising
-    through resets and slow motion, and the tracker never sees time go backwards.
-    """
-
-    paced = True
-    name = "sim"
-
-    def __init__(self, *, fps: float = 60.0, opponents: str = "stationary", seed: int = 0) -> None:
-        if opponents not in LAYOUTS:
-            raise UserError(f"opponents {opponents!r}: choose from {', '.join(LAYOUTS)}")
-        self.fps = fps
-        self.camera = SimCamera()
-        self.rng = np.random.default_rng(seed)
-        self.seed = seed
-        self.opponents = opponents
-        self.on_restart: Callable[[], None] | None = None
-        self.simulator = self._simulator()
-        self.t_ns = 0
-        self._seq = 0
-
-    def _simulator(self) -> Simulator:
-        config = MatchConfig(opponents=self.opponents)
-        return Simulator(config, external_radio=True, seed=self.seed, on_restart=self._restarted)
-
-    def _restarted(self) -> None:
-        if self.on_restart is not None:
-            self.on_restart()
-
-    def calibration(self) -> Calibration:
-        return self.camera.calibration()
-
-    def truth(self) -> WorldState:
-        return self.simulator.truth()
-
-    @property
-    def holding(self) -> bool:
-        """The referee has stopped play for a restart: robots must stand still."""
-        return self.simulator.match.hold_s > 0.0
-
-    def read(self) -> CapturedFrame:
-        period_s = 1.0 / self.fps
-        self.simulator.advance(period_s)
-        self.t_ns += round(period_s * self.simulator.speed * 1e9)
-        image = self.camera.render(self.truth(), self.rng)
-        seq = self._seq
-        self._seq += 1
-        return CapturedFrame(seq, self.t_ns, image, None, "sim camera")
-
-    def radio_write(self, data: bytes) -> None:
-        self.simulator.radio_write(data)
-
-    def reset(self, seed: int | None = None) -> None:
-        if seed is not None:
-            self.seed = seed
-        self.simulator.reset(self.seed)
-
-    def set_opponents(self, preset: str) -> None:
-        """A new match against ``preset`` (the simulator's layout is fixed per match)."""
-        if preset not in LAYOUTS:
-            raise ValueError(f"opponents {preset!r}: choose from {', '.join(LAYOUTS)}")
-        speed = self.simulator.speed
-        self.opponents = preset
-        self.simulator = self._simulator()
-        self.simulator.speed = speed
-
-    def close(self) -> None:
-        return None
 
 
 class FileSource:
@@ -194,9 +112,6 @@ class CameraSource:
         self.inner.close()
 
 
-LoopSource = SimSource | FileSource | CameraSource
-
-
 def open_source(
     spec: SourceSpec,
     *,
@@ -218,31 +133,3 @@ def open_source(
         return FileSource(VideoSource(spec.arg), f"video {spec.arg}"), calib
     camera = VideoSource(int(spec.arg))
     return CameraSource(camera, f"camera {spec.arg}"), calib
-
-
-class SimRadio:
-    """The radio to the simulated robots: a real ``PipeLink`` (real v1 frame bytes) whose far end
-    is the simulator's firmware. ``pump`` carries the bytes on the air to the robots."""
-
-    def __init__(self, sim: SimSource, link: PipeLink | None = None) -> None:
-        self.sim = sim
-        self.link = PipeLink() if link is None else link
-
-    def send(self, plan: Plan, world: WorldState) -> None:
-        self.link.send(plan, world)
-
-    def halt(self) -> None:
-        self.link.halt()
-
-    def stats(self) -> RadioStats:
-        return self.link.stats()
-
-    def pump(self) -> bytes:
-        data = self.link.read()
-        if data:
-            self.sim.radio_write(data)
-        return data
-
-    def close(self) -> None:
-        self.link.close()
-        self.pump()

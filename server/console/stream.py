@@ -43,7 +43,6 @@ PER_ROBOT = ("attack_goto", "defend_goto")
 _KEY = re.compile(
     r"^(?P<kind>[a-z_]+)(?:/(?P<robot>\d{1,3}))?(?::(?P<element>[A-Za-z0-9 _-]{1,40}))?$"
 )
-_CMD_NAMES = {"goto": "goto", "kick": "kick", "halt": "halt"}
 
 
 class SubscriptionError(ValueError):
@@ -174,8 +173,7 @@ def frame_body(tick: Tick) -> dict[str, Any]:
             "mode": plan.mode.value,
             "kicker": plan.kicker,
             "robots": [
-                [r.id, _CMD_NAMES[r.command.value], _mm(r.target_x_m), _mm(r.target_y_m)]
-                for r in plan.robots
+                [r.id, r.command.value, _mm(r.target_x_m), _mm(r.target_y_m)] for r in plan.robots
             ],
             "elapsed_us": round(plan.elapsed_us, 1),
         }

@@ -14,7 +14,7 @@ import viser
 from server.console.runtime import Console
 from server.console.stream import parse_field_key, select_grid
 from server.field import FieldSpec
-from server.maps.params import PARAM_GROUPS, PARAM_SPECS, ParamError
+from server.maps.params import PARAM_GROUPS, PARAM_SPECS
 from server.maps.planner import inspect_fields
 from server.world import Role, WorldState
 
@@ -110,15 +110,8 @@ class ViserView:
         name = event.target.label
         value = float(event.target.value)
         loop = self.console.loop
-
-        def apply() -> None:
-            try:
-                new = loop.params.updated({name: value})
-            except ParamError:
-                return  # the slider's bounds are the schema's; nothing else can come
-            loop.apply_params(new, {name: value}, "viser")
-
-        loop.call(apply)
+        # The slider's bounds are the schema's: a value it sends is always valid.
+        loop.call(lambda: loop.update_params({name: value}, "viser"))
 
     # --- the scene ---------------------------------------------------------------------------
 

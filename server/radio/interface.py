@@ -22,6 +22,11 @@ class RadioLink(Protocol):
 
     def stats(self) -> RadioStats: ...
 
+    def written(self) -> bytes:
+        """The bytes that went on the air since the last call, when the link can show them
+        (the simulator's pipe); b"" when it cannot (a serial port). Never blocks."""
+        ...
+
     def close(self) -> None:
         """Send HALT_ALL, then release the port."""
         ...

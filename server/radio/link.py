@@ -112,6 +112,11 @@ class SerialLink:
     def stats(self) -> RadioStats:
         return self._stats.snapshot()
 
+    def written(self) -> bytes:
+        """Nothing: the bytes go out in the writer's thread, and the recorder records the frame
+        the loop offered instead."""
+        return b""
+
     def wait_up(self, timeout_s: float) -> bool:
         """Whether the port opened within ``timeout_s`` (at least once)."""
         return self._up.wait(timeout_s)

@@ -1,7 +1,9 @@
 """An in-process radio: real v1 frame bytes handed to the simulator's firmware, no port.
 
 Same interface as the serial link (server.radio.interface.RadioLink), so every simulated match
-exercises the real codec. ``impair`` models a noisy radio (byte drops, bit errors) for tests.
+exercises the real codec. With a ``deliver`` sink each frame goes to the far end as it is
+written (the simulated robots receive it at once); without one, the bytes wait for ``read``.
+``impair`` models a noisy radio (byte drops, bit errors) for tests.
 """
 
 from __future__ import annotations
@@ -39,10 +41,12 @@ def impair(
 
 
 class PipeLink:
-    """A radio link whose far end is in this process: ``read`` gives the bytes on the air.
+    """A radio link whose far end is in this process.
 
-    The pipe holds at most ``capacity_frames`` unread frames; older ones are dropped and counted
-    as stale (latest wins, as on a slow serial link).
+    With ``deliver``, every frame is handed to it as it is written, in order (a HALT from any
+    thread reaches the robots at once). Without, ``read`` gives the bytes on the air, and the
+    pipe holds at most ``capacity_frames`` unread frames; older ones are dropped and counted as
+    stale (latest wins, as on a slow serial link).
     """
 
     def __init__(
@@ -51,13 +55,16 @@ class PipeLink:
         capacity_frames: int = 4,
         clock_ns: Callable[[], int] = time.monotonic_ns,
         impairment: tuple[np.random.Generator, float, float] | None = None,
+        deliver: Callable[[bytes], None] | None = None,
     ) -> None:
-        """``impairment`` is (rng, byte_drop_p, bit_error_p), applied as the bytes are read."""
+        """``impairment`` is (rng, byte_drop_p, bit_error_p), applied as the bytes leave."""
         if capacity_frames < 1:
             raise ValueError(f"capacity_frames must be at least 1, got {capacity_frames}")
         self._frames: deque[bytes] = deque()
         self._capacity = capacity_frames
         self._impairment = impairment
+        self._deliver = deliver
+        self._written: deque[bytes] = deque(maxlen=capacity_frames)
         self._lock = threading.Lock()
         self._seq = 0
         self._last: RadioFrame | None = None
@@ -88,10 +95,21 @@ class PipeLink:
         return self._stats.snapshot()
 
     def read(self) -> bytes:
-        """Every byte sent since the last read (the robots' receiver side)."""
+        """Every byte sent since the last read (the robots' receiver side, without ``deliver``)."""
         with self._lock:
             data = b"".join(self._frames)
             self._frames.clear()
+        return self._impaired(data)
+
+    def written(self) -> bytes:
+        """The bytes delivered to the far end since the last call (the newest frames when
+        nobody asks for a while); without ``deliver``, nothing: they wait for ``read``."""
+        with self._lock:
+            data = b"".join(self._written)
+            self._written.clear()
+        return data
+
+    def _impaired(self, data: bytes) -> bytes:
         if self._impairment is not None and data:
             rng, byte_drop_p, bit_error_p = self._impairment
             data = impair(data, rng, byte_drop_p=byte_drop_p, bit_error_p=bit_error_p)
@@ -106,8 +124,14 @@ class PipeLink:
         wire = encode(frame)
         self._seq = (self._seq + 1) % 0x10000
         self._last = frame
+        self._stats.sent(len(wire), halt=halt)
+        if self._deliver is not None:
+            # Under the pipe's lock, so frames from two threads reach the robots in order.
+            air = self._impaired(wire)
+            self._deliver(air)
+            self._written.append(air)
+            return
         if len(self._frames) >= self._capacity:
             self._frames.popleft()
             self._stats.dropped_stale()
         self._frames.append(wire)
-        self._stats.sent(len(wire), halt=halt)

@@ -16,23 +16,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-from server.radio.frame import FrameDecoder, RadioFrame, encode, frame_from_plan, halt_frame
+from server.radio.decoder import FrameDecoder
+from server.radio.frame import RadioFrame, encode, frame_from_plan, halt_frame
 from server.sim.firmware import Firmware, FirmwareConfig
 from server.sim.metrics import Metrics
 from server.sim.opponents import BLOCK_LAYOUTS, CHASER_KICKOFF, LAYOUTS, ChaserTeam
 from server.sim.physics import Physics, PhysicsConfig
 from server.sim.referee import Event, Referee, RefereeConfig
-from server.world import (
-    Ball,
-    Command,
-    HomeRobot,
-    Mode,
-    Opponent,
-    Plan,
-    RobotPlan,
-    Role,
-    WorldState,
-)
+from server.sim.restarts import HOME_KICKOFF, free_ball, kickoff
+from server.world import Ball, HomeRobot, Opponent, Plan, Role, WorldState
 
 ROLES: tuple[Role, ...] = (
     Role.GOALIE,
@@ -40,13 +32,6 @@ ROLES: tuple[Role, ...] = (
     Role.LEFT_WING,
     Role.RIGHT_WING,
     Role.CENTRE,
-)
-HOME_KICKOFF: tuple[tuple[float, float], ...] = (
-    (-1.22, 0.0),
-    (-0.90, 0.0),
-    (-0.40, 0.35),
-    (-0.40, -0.35),
-    (-0.20, 0.0),
 )
 PlanFn = Callable[[WorldState], Plan]
 
@@ -101,13 +86,6 @@ class MatchConfig:
                 raise ValueError(f"{name} must be an integer in [1, 100], got {value!r}")
 
 
-def control_arm_plan(world: WorldState) -> Plan:
-    """Coordination off (paper §4.2): every robot is told to kick the ball to the goal mouth."""
-    gx, gy = world.field.opponent_goal_m
-    robots = tuple(RobotPlan(r.id, r.role, Command.KICK, gx, gy) for r in world.home)
-    return Plan(mode=Mode.ATTACK, kicker=None, robots=robots)
-
-
 class Match:
     """A match in progress. ``plan`` is the host's planner (None: frames come from outside)."""
 
@@ -159,35 +137,13 @@ class Match:
 
     def kickoff(self, jitter_m: float = 0.0) -> None:
         """Ball on the centre spot, both teams on their kick-off spots, clock stopped."""
-        jitter = self.rng.uniform(-jitter_m, jitter_m, size=(len(HOME_KICKOFF) + 1, 2))
-        self.physics.teleport_ball(float(jitter[0, 0]), float(jitter[0, 1]))
-        for i, (x, y) in enumerate(HOME_KICKOFF):
-            self.physics.teleport_home(
-                i, x + float(jitter[i + 1, 0]), y + float(jitter[i + 1, 1]), 0.0
-            )
-        for i, (x, y) in enumerate(CHASER_KICKOFF[: len(self.physics.opponents)]):
-            self.physics.teleport_opponent(i, x, y, math.pi)
+        kickoff(self.physics, self.rng, jitter_m)
         self._restarted()
 
     def free_ball(self) -> None:
         """Ball to the nearest free-ball spot; robots within 0.2 m of it are moved back."""
         bx, by, _, _ = self.physics.ball_state()
-        sx, sy = self.referee.free_ball_spot(bx, by)
-        self.physics.teleport_ball(sx, sy)
-        placed = 0
-        for index in range(len(self.physics.home)):
-            pose = self.physics.home_pose(index)
-            away = _clear_of(pose.x_m, pose.y_m, sx, sy, self.field.home_goal_m, placed)
-            if away is not None:
-                placed += 1
-                self.physics.teleport_home(index, away[0], away[1], pose.theta_rad)
-        placed = 0
-        for index in range(len(self.physics.opponents)):
-            pose = self.physics.opponent_pose(index)
-            away = _clear_of(pose.x_m, pose.y_m, sx, sy, self.field.opponent_goal_m, placed)
-            if away is not None:
-                placed += 1
-                self.physics.teleport_opponent(index, away[0], away[1], pose.theta_rad)
+        free_ball(self.physics, self.referee.free_ball_spot(bx, by), self.field)
         self._restarted()
 
     def _restarted(self) -> None:
@@ -367,19 +323,3 @@ def _goalie_config(config: FirmwareConfig) -> FirmwareConfig:
 
 def _mirrored(config: FirmwareConfig) -> FirmwareConfig:
     return replace(config, home_goal_sign=-config.home_goal_sign)
-
-
-def _clear_of(
-    x: float, y: float, sx: float, sy: float, goal: tuple[float, float], placed: int
-) -> tuple[float, float] | None:
-    """Where a robot within 0.2 m of a free-ball spot goes: 0.25 m from it towards its own
-    goal, each further robot one robot-width (0.18 m) to the side, towards the field's centre.
-    """
-    if math.hypot(x - sx, y - sy) >= 0.2:
-        return None
-    dx, dy = goal[0] - sx, goal[1] - sy
-    norm = math.hypot(dx, dy) or 1.0
-    ux, uy = dx / norm, dy / norm
-    side = 0.18 * placed * (1.0 if sy < 0 else -1.0)
-    # The side step runs along the spot's y towards the centre line; it never reaches a wall.
-    return (sx + ux * 0.25, sy + uy * 0.25 + side)

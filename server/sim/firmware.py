@@ -229,10 +229,6 @@ class Firmware:
         """Whether the last update asked to move (the metrics' "motion intent")."""
         return self._wants_motion
 
-    @property
-    def pose_estimate(self) -> tuple[float, float, float] | None:
-        return self._pose
-
     def ball_estimate(self, now_ns: int) -> tuple[float, float]:
         if self._ball is None:
             return (0.0, 0.0)

@@ -13,7 +13,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from server.sim.engine import Match, MatchConfig, control_arm_plan
+from server.maps.control_arm import control_arm_plan
+from server.sim.engine import Match, MatchConfig
 from server.world import Plan, WorldState
 
 MAX_SPEED = 50.0

@@ -16,9 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from server.maps.control_arm import control_arm_plan
 from server.maps.params import DEFAULT_PARAMS, Params
 from server.maps.planner import Planner
-from server.sim.engine import Match, MatchConfig, VisionConfig, control_arm_plan
+from server.sim.engine import Match, MatchConfig, VisionConfig
 from server.sim.opponents import LAYOUTS
 
 METRICS: tuple[str, ...] = (

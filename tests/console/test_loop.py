@@ -10,9 +10,8 @@ import pytest
 
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
-from server.console.sources import SimRadio, SimSource
+from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import RunState, Tick
-from server.maps.params import Params
 from server.radio.link import SerialLink
 from server.vision.sources import CapturedFrame
 from server.world import Command
@@ -39,7 +38,9 @@ class FlakySource(SimSource):
 
 def _loop(source: SimSource) -> tuple[MatchLoop, ManualClock]:
     clock = ManualClock(start_ns=1_000_000_000)
-    return MatchLoop(source, source.calibration(), SimRadio(source), clock=clock), clock
+    return MatchLoop(
+        source, source.calibration(), sim_radio(source), sim=source, clock=clock
+    ), clock
 
 
 def _run(loop: MatchLoop, clock: ManualClock, ticks: int) -> list[Tick]:
@@ -140,8 +141,7 @@ def test_requests_apply_on_the_next_tick() -> None:
     sim = SimSource()
     loop, clock = _loop(sim)
     _run(loop, clock, 10)
-    new = Params().updated({"base_ramp_height": 80.0})
-    future = loop.set_params(new, {"base_ramp_height": 80.0}, "test")
+    future = loop.call(lambda: loop.update_params({"base_ramp_height": 80.0}, "test"))
     assert loop.params.base_ramp_height == 40.0 and not future.done()
     tick = loop.tick()
     assert future.done() and tick.params.base_ramp_height == 80.0
@@ -160,7 +160,7 @@ def test_a_lost_radio_does_not_stop_the_loop(tmp_path: object) -> None:
     sim = SimSource()
     radio = SerialLink("/dev/no-such-radio", min_backoff_s=0.01, max_backoff_s=0.05)
     clock = ManualClock()
-    loop = MatchLoop(sim, sim.calibration(), radio, clock=clock)
+    loop = MatchLoop(sim, sim.calibration(), radio, sim=sim, clock=clock)
     ticks = _run(loop, clock, 40)
     assert ticks[-1].sent and not ticks[-1].radio.link_up
     assert "no-such-radio" in (ticks[-1].radio.last_error or "")

@@ -14,7 +14,8 @@ from server.cli import main
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
-from server.console.sources import CameraSource, SimSource, open_source, parse_source
+from server.console.sim_source import SimSource
+from server.console.sources import CameraSource, open_source, parse_source
 from server.errors import UserError
 from server.radio.pipe import PipeLink
 from server.snapshot import world_to_dict

@@ -12,7 +12,7 @@ from hypothesis.extra.numpy import arrays
 
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
-from server.console.sources import SimRadio, SimSource
+from server.console.sim_source import SimSource, sim_radio
 from server.console.stream import (
     Broadcaster,
     SubscriptionError,
@@ -36,7 +36,9 @@ class _Wanting:
 def ticks() -> list[Tick]:
     sim = SimSource()
     clock = ManualClock()
-    loop = MatchLoop(sim, sim.calibration(), SimRadio(sim), clock=clock, publisher=_Wanting())
+    loop = MatchLoop(
+        sim, sim.calibration(), sim_radio(sim), sim=sim, clock=clock, publisher=_Wanting()
+    )
     out = []
     for _ in range(60):
         out.append(loop.tick())

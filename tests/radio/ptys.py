@@ -9,7 +9,8 @@ import threading
 import time
 import tty
 
-from server.radio.frame import FrameDecoder, RadioFrame
+from server.radio.decoder import FrameDecoder
+from server.radio.frame import RadioFrame
 
 
 class PtyEnd:

@@ -10,7 +10,7 @@ import time
 import pytest
 
 from server.cli import main
-from server.radio.frame import FrameDecoder
+from server.radio.decoder import FrameDecoder
 from tests.radio.golden_frames import GOLDEN_DIR, MATCH_5V5
 from tests.radio.ptys import PtyEnd
 

@@ -8,7 +8,7 @@ import threading
 import time
 import tty
 
-from server.radio.frame import FrameDecoder
+from server.radio.decoder import FrameDecoder
 from server.radio.link import SerialLink
 from server.sim.firmware import Firmware
 from server.world import Command

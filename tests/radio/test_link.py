@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from server.radio.frame import FrameDecoder, RadioFrame
+from server.radio.decoder import FrameDecoder
+from server.radio.frame import RadioFrame
 from server.radio.interface import RadioLink
 from server.radio.link import SerialLink, wire_time_ns
 from server.radio.pipe import PipeLink

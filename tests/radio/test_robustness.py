@@ -5,15 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server.radio.frame import (
-    MAX_BODY_BYTES,
-    FrameDecoder,
-    FrameError,
-    RadioFrame,
-    RobotEntry,
-    decode,
-    encode,
-)
+from server.radio.decoder import FrameDecoder
+from server.radio.frame import MAX_BODY_BYTES, FrameError, RadioFrame, RobotEntry, decode, encode
 from server.radio.pipe import impair
 from server.world import Command
 from tests.radio.golden_frames import GOLDEN_DIR, MATCH_5V5

@@ -14,7 +14,7 @@ from mcap.reader import make_reader
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.recorder import Recorder
-from server.console.sources import SimRadio, SimSource
+from server.console.sim_source import SimSource, sim_radio
 from server.recordings import RecordingError, info, list_recordings, recover
 
 TICKS = 240
@@ -27,7 +27,7 @@ def finished(tmp_path_factory: pytest.TempPathFactory) -> Path:
     recorder = Recorder(folder, metadata={"source": "sim"})
     source = SimSource()
     clock = ManualClock(start_ns=1_000_000_000)
-    loop = MatchLoop(source, source.calibration(), SimRadio(source), clock=clock, recorder=recorder)
+    loop = MatchLoop(source, source.calibration(), sim_radio(source), sim=source, clock=clock, recorder=recorder)
     for _ in range(TICKS):
         loop.tick()
         clock.advance(loop.period_ns)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from server.sim.engine import Match, MatchConfig, control_arm_plan
+from server.maps.control_arm import control_arm_plan
+from server.sim.engine import Match, MatchConfig
 from server.sim.referee import Event, Referee
 from server.world import Mode, Plan, WorldState
 

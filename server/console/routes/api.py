@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from fastapi import APIRouter, Body, HTTPException, status
 
 from server.console import schemas, views
 from server.console.recorder import PART_SUFFIX
 from server.console.routes.deps import Authorised, ConsoleDep, in_loop
-from server.maps.params import DEFAULT_PARAMS, ParamError, Params
 
 router = APIRouter(prefix="/api")
 
@@ -41,27 +38,24 @@ async def put_params(
     update: schemas.ParamsUpdate = Body(...),  # type: ignore[valid-type]  # noqa: B008
 ) -> schemas.ParamsOut:
     """A partial update ``{name: value}``: all or nothing, applied on the next tick."""
-    changes: dict[str, Any] = update.model_dump(exclude_unset=True)  # type: ignore[attr-defined]
-    return await _apply(console, lambda current: current.updated(changes), changes, "api")
+    changes: dict[str, float] = update.model_dump(exclude_unset=True)  # type: ignore[attr-defined]
+    return await _update(console, changes, "api")
 
 
 @router.post("/params/reset", tags=["params"], dependencies=Authorised)
 async def reset_params(console: ConsoleDep) -> schemas.ParamsOut:
     """Every parameter back to its default."""
-    return await _apply(console, lambda _: DEFAULT_PARAMS, {}, "api reset")
+    return await _update(console, {}, "reset", from_defaults=True)
 
 
-async def _apply(
-    console: ConsoleDep, change: Any, changes: dict[str, float], by: str
+async def _update(
+    console: ConsoleDep, changes: dict[str, float], by: str, *, from_defaults: bool = False
 ) -> schemas.ParamsOut:
+    """The loop's one write path, then the weights as they now are (both in its thread)."""
     loop = console.loop
 
     def apply() -> schemas.ParamsOut:
-        try:
-            new: Params = change(loop.params)
-        except ParamError as error:
-            raise ValueError(str(error)) from None
-        loop.apply_params(new, changes, by)
+        loop.update_params(changes, by, from_defaults=from_defaults)
         return views.params(console)
 
     return await in_loop(console, apply)

@@ -114,7 +114,7 @@ async def load_preset(console: ConsoleDep, name: PresetName) -> schemas.ParamsOu
     loop = console.loop
 
     def apply() -> schemas.ParamsOut:
-        loop.apply_params(params, params.changed(), f"preset {name}")
+        loop.update_params(params.changed(), f"preset:{name}", from_defaults=True)
         return views.params(console)
 
     return await in_loop(console, apply)

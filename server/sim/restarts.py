@@ -1,0 +1,69 @@
+"""The referee's restarts as the simulator performs them: kick-off (ball on the centre spot,
+both teams on their spots) and free ball (ball to the nearest free-ball spot, robots near it
+moved back towards their own goal)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from server.field import FieldSpec
+from server.sim.opponents import CHASER_KICKOFF
+from server.sim.physics import Physics
+
+HOME_KICKOFF: tuple[tuple[float, float], ...] = (
+    (-1.22, 0.0),
+    (-0.90, 0.0),
+    (-0.40, 0.35),
+    (-0.40, -0.35),
+    (-0.20, 0.0),
+)
+CLEAR_RADIUS_M = 0.2
+"""A robot closer than this to a free-ball spot is moved away from it."""
+
+
+def kickoff(physics: Physics, rng: np.random.Generator, jitter_m: float = 0.0) -> None:
+    """Ball on the centre spot, both teams on their kick-off spots (each up to ``jitter_m`` off)."""
+    jitter = rng.uniform(-jitter_m, jitter_m, size=(len(HOME_KICKOFF) + 1, 2))
+    physics.teleport_ball(float(jitter[0, 0]), float(jitter[0, 1]))
+    for i, (x, y) in enumerate(HOME_KICKOFF):
+        physics.teleport_home(i, x + float(jitter[i + 1, 0]), y + float(jitter[i + 1, 1]), 0.0)
+    for i, (x, y) in enumerate(CHASER_KICKOFF[: len(physics.opponents)]):
+        physics.teleport_opponent(i, x, y, math.pi)
+
+
+def free_ball(physics: Physics, spot: tuple[float, float], field: FieldSpec) -> None:
+    """Ball to ``spot``; robots within CLEAR_RADIUS_M of it are moved back towards their goal."""
+    sx, sy = spot
+    physics.teleport_ball(sx, sy)
+    placed = 0
+    for index in range(len(physics.home)):
+        pose = physics.home_pose(index)
+        away = clear_of(pose.x_m, pose.y_m, sx, sy, field.home_goal_m, placed)
+        if away is not None:
+            placed += 1
+            physics.teleport_home(index, away[0], away[1], pose.theta_rad)
+    placed = 0
+    for index in range(len(physics.opponents)):
+        pose = physics.opponent_pose(index)
+        away = clear_of(pose.x_m, pose.y_m, sx, sy, field.opponent_goal_m, placed)
+        if away is not None:
+            placed += 1
+            physics.teleport_opponent(index, away[0], away[1], pose.theta_rad)
+
+
+def clear_of(
+    x: float, y: float, sx: float, sy: float, goal: tuple[float, float], placed: int
+) -> tuple[float, float] | None:
+    """Where a robot within 0.2 m of a free-ball spot goes: 0.25 m from it towards its own
+    goal, each further robot one robot-width (0.18 m) to the side, towards the field's centre.
+    """
+    if math.hypot(x - sx, y - sy) >= CLEAR_RADIUS_M:
+        return None
+    dx, dy = goal[0] - sx, goal[1] - sy
+    norm = math.hypot(dx, dy) or 1.0
+    ux, uy = dx / norm, dy / norm
+    side = 0.18 * placed * (1.0 if sy < 0 else -1.0)
+    # The side step runs along the spot's y towards the centre line; it never reaches a wall.
+    return (sx + ux * 0.25, sy + uy * 0.25 + side)
