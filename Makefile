@@ -37,8 +37,8 @@ browser:
 	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check server benchmarks tests
-	$(VENV)/bin/ruff format --check server benchmarks tests
+	$(VENV)/bin/ruff check server tests
+	$(VENV)/bin/ruff format --check server tests
 
 typecheck: $(STAMP) $(WEB_STAMP)
 	$(VENV)/bin/mypy
@@ -54,7 +54,7 @@ bench: $(STAMP)
 
 ## Regenerate docs/experiments.md (the paper's Tables 1 and 2)
 experiment: $(STAMP)
-	$(PY) -m benchmarks.experiment
+	$(PY) -m server.benchmarks.experiment
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache $(WEB)/node_modules $(WEB)/dist

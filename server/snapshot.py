@@ -9,10 +9,13 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
+from server.errors import UserError
 from server.field import FieldSpec
 from server.maps.params import ParamError, Params
+from server.textfile import read_text_file
 from server.world import Ball, HomeRobot, Opponent, Plan, Role, WorldState
 
 FIELD_KEYS = ("length_m", "width_m", "goal_width_m", "goal_depth_m", "nx", "ny")
@@ -45,6 +48,19 @@ def _required(obj: Mapping[str, Any], key: str, where: str) -> Any:
     if key not in obj:
         raise SnapshotError(f"{where}: missing '{key}'")
     return obj[key]
+
+
+def load_initial(path: str | Path) -> WorldState:
+    """The world a tracker starts from (``--initial FILE.json``): a snapshot with home robots
+    (their ids and roles); UserError naming the file and the problem."""
+    text = read_text_file(path, "initial")
+    try:
+        world, _ = parse_world(text)
+    except SnapshotError as error:
+        raise UserError(f"initial {path}: {error}") from None
+    if not world.home:
+        raise UserError(f"initial {path}: no home robots to track")
+    return world
 
 
 def parse_world(text: str) -> tuple[WorldState, Params]:

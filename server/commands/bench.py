@@ -1,4 +1,5 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,all}``: the benchmarks under benchmarks/."""
+"""``maps-console bench {plan,vision,stream,sim,radio,all}``: the benchmarks (server/benchmarks/),
+installed with the package so the command works wherever it is installed."""
 
 from __future__ import annotations
 
@@ -7,16 +8,16 @@ import importlib
 import json
 from typing import Protocol, cast
 
-from benchmarks.harness import Case, format_table
+from server.benchmarks.harness import Case, format_table
 from server.errors import UserError
 
 # Each module defines ``cases(quick: bool) -> list[Case]``.
 BENCHMARKS: dict[str, str] = {
-    "plan": "benchmarks.plan",
-    "vision": "benchmarks.vision",
-    "stream": "benchmarks.stream",
-    "sim": "benchmarks.sim",
-    "radio": "benchmarks.radio",
+    "plan": "server.benchmarks.plan",
+    "vision": "server.benchmarks.vision",
+    "stream": "server.benchmarks.stream",
+    "sim": "server.benchmarks.sim",
+    "radio": "server.benchmarks.radio",
 }
 
 

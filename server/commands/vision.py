@@ -12,15 +12,13 @@ import argparse
 import json
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
 from server.errors import UserError
-from server.snapshot import SnapshotError, parse_world, world_to_dict
+from server.snapshot import load_initial, world_to_dict
 from server.vision.calibration import load_calibration
 from server.vision.pipeline import VisionPipeline, VisionResult
 from server.vision.sources import FolderSource, FrameSource, VideoSource
-from server.world import WorldState
 
 DEFAULT_FPS = 60.0
 
@@ -45,22 +43,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"frame rate for timestamps (folders: default {DEFAULT_FPS:g}; "
         "videos: default the file's own timestamps)",
     )
-
-
-def load_initial(path: str) -> WorldState:
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as error:
-        raise UserError(f"initial {path}: cannot read ({error.strerror})") from None
-    except UnicodeDecodeError:
-        raise UserError(f"initial {path}: not a text (JSON) file") from None
-    try:
-        world, _ = parse_world(text)
-    except SnapshotError as error:
-        raise UserError(f"initial {path}: {error}") from None
-    if not world.home:
-        raise UserError(f"initial {path}: no home robots to track")
-    return world
 
 
 def _fps(value: float | None) -> float | None:

@@ -8,7 +8,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from server import __version__
-from server.commands.vision import load_initial
 from server.console.loop import MatchLoop
 from server.console.recorder import Recorder
 from server.console.settings import ConsoleSettings
@@ -19,6 +18,7 @@ from server.errors import UserError
 from server.maps.planner import Planner, warm_up
 from server.radio.interface import RadioLink
 from server.radio.link import SerialLink
+from server.snapshot import load_initial
 
 
 @dataclass
@@ -62,7 +62,7 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
             radio = sim_radio(sim)
         else:
             radio = SerialLink(settings.radio, baud=settings.baud)
-        initial = None if settings.initial is None else load_initial(str(settings.initial))
+        initial = None if settings.initial is None else load_initial(settings.initial)
     except BaseException:
         source.close()
         raise

@@ -21,6 +21,7 @@ import math
 import re
 import struct
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -301,6 +302,7 @@ class Broadcaster:
         self._keys: frozenset[str] = frozenset()
         self._aio: asyncio.AbstractEventLoop | None = None
         self._lock = threading.Lock()
+        self._listeners: list[Listener] = []
 
     def attach(self, aio: asyncio.AbstractEventLoop) -> None:
         self._aio = aio
@@ -313,6 +315,8 @@ class Broadcaster:
             # The event loop may close between the check and the call (at shutdown).
             with contextlib.suppress(RuntimeError):
                 aio.call_soon_threadsafe(self._wake_all)
+        for listener in self._listeners:
+            listener.on_tick(tick)
 
     def wants_fields(self) -> bool:
         return bool(self._keys)
@@ -357,6 +361,35 @@ class Broadcaster:
         self._refresh_keys()
         return accepted, rejected
 
+    def listen(self, on_tick: Callable[[Tick], None]) -> Listener:
+        """An in-process viewer (the 3D view): ``on_tick`` gets every tick in the loop's thread,
+        with the fields of its keys (``Listener.want``) inspected; it must only hand it on."""
+        listener = Listener(self, on_tick)
+        self._listeners = [*self._listeners, listener]
+        return listener
+
+    def unlisten(self, listener: Listener) -> None:
+        self._listeners = [item for item in self._listeners if item is not listener]
+        self._refresh_keys()
+
     def _refresh_keys(self) -> None:
         with self._lock:
-            self._keys = frozenset(k for c in self.clients for k in c.keys)
+            keys = {k for c in self.clients for k in c.keys}
+            keys.update(k for listener in self._listeners for k in listener.keys)
+            self._keys = frozenset(keys)
+
+
+@dataclass
+class Listener:
+    """An in-process viewer of the stream: the ticks themselves, no encoded frames."""
+
+    hub: Broadcaster
+    on_tick: Callable[[Tick], None]
+    keys: tuple[str, ...] = ()
+
+    def want(self, keys: tuple[str, ...]) -> None:
+        """The fields this viewer shows (none: the planner is not asked for them)."""
+        parsed = tuple(str(parse_field_key(key)) for key in keys)
+        if parsed != self.keys:
+            self.keys = parsed
+            self.hub._refresh_keys()

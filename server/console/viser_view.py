@@ -1,6 +1,9 @@
 """The 3D view: viser's own server (127.0.0.1, another port) showing a working field as a height
 surface (the paper's figure-2 "ramp") with the robots and ball standing on it, and the planner's
-weights as GUI sliders that edit the console's one parameter store (changes show in both UIs)."""
+weights as GUI sliders that edit the console's one parameter store (changes show in both UIs).
+
+It is a viewer of the live stream like the dashboard: it listens to the broadcaster's ticks and
+draws the field the loop inspected for it (only while a browser has the view open)."""
 
 from __future__ import annotations
 
@@ -13,13 +16,14 @@ import viser
 
 from server.console.runtime import Console
 from server.console.stream import parse_field_key, select_grid
+from server.console.ticks import Tick
 from server.field import FieldSpec
-from server.maps.params import PARAM_GROUPS, PARAM_SPECS
-from server.maps.planner import inspect_fields
+from server.maps.params import PARAM_GROUPS, PARAM_SPECS, Params
 from server.world import Role, WorldState
 
 REFRESH_S = 0.1
-"""The scene follows the match at 10 Hz: smooth enough to watch, cheap for the loop's machine."""
+"""The scene follows the match at 10 Hz (the newest tick each time): smooth enough to watch,
+cheap for the loop's machine."""
 SURFACE_HEIGHT_M = 0.6
 """A field's range drawn as this many metres of height (the field is 2.74 m long)."""
 ROBOT_RADIUS_M = 0.075
@@ -63,12 +67,15 @@ class ViserView:
         self.server.initial_camera.position = (0.0, -2.6, 2.2)
         self.server.initial_camera.look_at = (0.0, 0.0, 0.0)
         self._stop = threading.Event()
-        self._seen_rev = -1
+        self._tick: Tick | None = None
+        self._seen_seq = -1
+        self._seen_params: Params | None = None
         # Any: mypy reads viser's value setter (defined under its getter's hook) as read-only.
         self._sliders: dict[str, Any] = {}
         self._build_gui()
         self._faces: npt.NDArray[np.int32] | None = None
         self._nodes: dict[str, Any] = {}
+        self._listener = console.hub.listen(self._on_tick)
         self._thread = threading.Thread(target=self._run, name="viser view", daemon=True)
         self._thread.start()
 
@@ -97,7 +104,7 @@ class ViserView:
                     self._sliders[spec.name] = slider
 
     def _field_options(self) -> list[str]:
-        tick = self.console.loop.latest
+        tick = self._tick
         ids = [] if tick is None else [r.id for r in tick.world.home if r.role is not Role.GOALIE]
         options = ["kick_to", "action_selection"]
         for kind in ("attack_goto", "defend_goto"):
@@ -115,6 +122,9 @@ class ViserView:
 
     # --- the scene ---------------------------------------------------------------------------
 
+    def _on_tick(self, tick: Tick) -> None:
+        self._tick = tick  # the loop's thread: hand it on, latest wins
+
     def _run(self) -> None:
         while not self._stop.wait(REFRESH_S):
             try:
@@ -123,24 +133,24 @@ class ViserView:
                 self.status.content = f"3D view error: {type(error).__name__}: {error}"
 
     def refresh(self) -> None:
-        loop = self.console.loop
-        if loop.param_rev != self._seen_rev:
-            self._seen_rev = loop.param_rev
-            params = loop.params
+        """Draw the newest tick (if there is a new one) and ask for the field now chosen."""
+        tick = self._tick
+        key = parse_field_key(self.field_choice.value)
+        # Inspecting fields costs the loop; ask only while someone watches.
+        self._listener.want((str(key),) if self.server.get_clients() else ())
+        if tick is None or tick.seq == self._seen_seq:
+            return
+        self._seen_seq = tick.seq
+        if tick.params is not self._seen_params:
+            self._seen_params = tick.params
             for name, slider in self._sliders.items():
-                value = float(getattr(params, name))
+                value = float(getattr(tick.params, name))
                 if slider.value != value:
                     slider.value = value
-        tick = loop.latest
-        if tick is None:
-            return
         options = self._field_options()
         if tuple(options) != tuple(self.field_choice.options):
             self.field_choice.options = options
-        key = parse_field_key(self.field_choice.value)
-        grid = None
-        if tick.world.ball is not None:
-            grid = select_grid(inspect_fields(tick.world, tick.params), key)
+        grid = None if tick.fields is None else select_grid(tick.fields, key)
         self._draw(tick.world, grid)
         self.status.content = f"tick {tick.seq}, {tick.state.value}, field `{key}`"
 
@@ -216,6 +226,7 @@ class ViserView:
         handle.position = at
 
     def close(self) -> None:
+        self.console.hub.unlisten(self._listener)
         self._stop.set()
         self._thread.join(2.0)
         self.server.stop()

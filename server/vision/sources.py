@@ -1,5 +1,5 @@
 """Frame sources behind one small interface: cameras, video files and streams (OpenCV
-VideoCapture), folders of images, and the simulator's camera.
+VideoCapture) and folders of images (the simulator's camera is ``server.console.sim_source``).
 
 Each ``read()`` gives the next frame with its sequence number and capture time, or None when a
 finite source has ended. A frame that could not be had (an unreadable image, a stalled camera)
@@ -20,8 +20,6 @@ import numpy as np
 import numpy.typing as npt
 
 from server.errors import UserError
-from server.sim.camera import SimCamera
-from server.world import WorldState
 
 IMAGE_SUFFIXES = frozenset({".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".webp"})
 REOPEN_AFTER_FAILURES = 30
@@ -151,31 +149,3 @@ class VideoSource:
 
     def close(self) -> None:
         self._capture.release()
-
-
-class SimCameraSource:
-    """The simulator's camera looking at whatever ``world()`` returns (the simulation's truth).
-
-    Frames are timed by the world's own ``t_ns`` unless a ``clock`` is given.
-    """
-
-    def __init__(
-        self,
-        camera: SimCamera,
-        world: Callable[[], WorldState],
-        rng: np.random.Generator,
-        *,
-        clock: Callable[[], int] | None = None,
-    ) -> None:
-        self.camera, self.world, self.rng, self.clock = camera, world, rng, clock
-        self._seq = 0
-
-    def read(self) -> CapturedFrame | None:
-        truth = self.world()
-        seq = self._seq
-        self._seq += 1
-        t_ns = truth.t_ns if self.clock is None else self.clock()
-        return CapturedFrame(seq, t_ns, self.camera.render(truth, self.rng), None, "sim camera")
-
-    def close(self) -> None:
-        return None

@@ -1,4 +1,4 @@
-"""Frame sources on real files: a folder with a bad image in it, a video file, the sim."""
+"""Frame sources on real files: a folder with a bad image in it, a video file."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 from server.errors import UserError
 from server.sim.camera import CameraSpec, SimCamera
-from server.vision.sources import FolderSource, SimCameraSource, VideoSource
+from server.vision.sources import FolderSource, VideoSource
 from tests.vision.scenes import truth
 
 SMALL = SimCamera(CameraSpec(width_px=160, height_px=120))
@@ -68,14 +68,3 @@ def test_unopenable_videos_are_user_errors(tmp_path: Path) -> None:
     junk.write_bytes(b"\x00" * 100)
     with pytest.raises(UserError, match="cannot open"):
         VideoSource(str(junk))
-
-
-def test_sim_camera_source_renders_the_world_it_is_given() -> None:
-    worlds = iter([truth(0.0), truth(0.5)])
-    source = SimCameraSource(SMALL, lambda: next(worlds), np.random.default_rng(2))
-    first, second = source.read(), source.read()
-    assert first is not None and second is not None
-    assert (first.seq, second.seq) == (0, 1)
-    assert (first.t_ns, second.t_ns) == (0, 500_000_000)
-    assert first.image is not None and second.image is not None
-    assert not np.array_equal(first.image, second.image)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import struct
 
-from benchmarks.harness import Case, median_us
+from server.benchmarks.harness import Case, median_us
 from server.radio.decoder import FrameDecoder
 from server.radio.demo import demo_world_and_plan
 from server.radio.frame import encode, frame_from_plan

@@ -11,7 +11,7 @@ import itertools
 
 import numpy as np
 
-from benchmarks.harness import Case, median_us
+from server.benchmarks.harness import Case, median_us
 from server.field import FieldSpec
 from server.maps import fast
 from server.maps.params import DEFAULT_PARAMS

@@ -15,7 +15,7 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 
-from benchmarks.harness import Case, median_us
+from server.benchmarks.harness import Case, median_us
 from server.sim.camera import CameraSpec, SimCamera
 from server.vision.blobs import BlobFinder
 from server.vision.pipeline import VisionPipeline

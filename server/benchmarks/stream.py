@@ -18,7 +18,7 @@ import time
 import numpy as np
 import uvicorn
 
-from benchmarks.harness import Case, median_us
+from server.benchmarks.harness import Case, median_us
 from server.console.app import create_app
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop

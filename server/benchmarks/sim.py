@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 import time
 
-from benchmarks.harness import Case
+from server.benchmarks.harness import Case
 from server.sim.engine import Match
 from server.sim.session import SessionConfig, build_match, run_sessions, session_configs
 

@@ -23,6 +23,15 @@ def test_the_same_seed_gives_the_same_frame_and_another_seed_other_noise() -> No
     assert not np.array_equal(a, c)
 
 
+def test_each_frame_shows_the_world_it_is_given() -> None:
+    camera = SimCamera(CameraSpec(width_px=160, height_px=120))
+    still = camera.render(truth(0.0), np.random.default_rng(2))
+    later = camera.render(truth(0.5), np.random.default_rng(2))
+    assert still.shape == later.shape == (120, 160, 3)
+    assert not np.array_equal(still, later)  # the robots moved: so did the pixels
+    np.testing.assert_array_equal(still, camera.render(truth(0.0), np.random.default_rng(2)))
+
+
 def test_noise_has_the_asked_spread_and_no_bias() -> None:
     clean_spec = CameraSpec(lighting=EVEN_LIGHT, noise_sigma=0.0)
     noisy = SimCamera(CameraSpec(lighting=EVEN_LIGHT, noise_sigma=3.0))
