@@ -1,57 +1,44 @@
 """The match loop: the one place where the stages meet (DESIGN.md §1, STYLE.md 2).
 
 Each tick: read a frame -> vision -> world -> plan -> radio -> record -> publish, timed per
-stage. It owns the devices in its own thread and survives a bad frame, a stalled camera or a
-lost radio; stale vision (``VisionGate``) halts the robots. Operators' requests (parameters,
-match control) are queued and applied at the start of the next tick, so the loop's state is
-only ever touched by its own thread. It cannot tell the simulator from the field: a simulated
-world is only the ``SimControls`` it may hold.
+stage. It owns the devices in its own thread (``Ticker``) and survives a bad frame, a stalled
+camera or a lost radio; stale vision (``VisionGate``) halts the robots. Operators' requests
+(parameters, match control) run at the start of the next tick, so the loop's state is only ever
+touched by its own thread. It cannot tell the simulator from the field: a simulated world is
+only the ``SimControls`` it may hold, and the radio is any ``RadioLink``.
 """
 
 from __future__ import annotations
 
-import threading
 import time
 from collections import deque
-from collections.abc import Callable, Mapping
-from concurrent.futures import Future
-from typing import Any
+from collections.abc import Mapping
 
 import numpy as np
 import numpy.typing as npt
 
 from server.console.clock import Clock, MonotonicClock
 from server.console.controls import LoopSource, SimControls
-from server.console.ticks import (
-    LoopEvent,
-    ParamChange,
-    Publisher,
-    RunState,
-    SimStatus,
-    Tick,
-    TickRecorder,
-)
+from server.console.param_log import ParamLog
+from server.console.runner import Ticker
+from server.console.seeing import Seeing, VisionGate
+from server.console.ticks import LoopEvent, Publisher, RunState, SimStatus, Tick, TickRecorder
 from server.console.timings import StageTimings
-from server.console.vision_gate import VisionGate
 from server.maps.control_arm import control_arm_plan
-from server.maps.params import DEFAULT_PARAMS, PARAM_SPECS, Params
+from server.maps.params import DEFAULT_PARAMS, Params
 from server.maps.planner import Inspection, Planner
 from server.radio.interface import RadioLink
 from server.vision.calibration import Calibration
-from server.vision.identify import Detections
-from server.vision.pipeline import VisionPipeline, VisionResult
-from server.vision.sources import CapturedFrame
-from server.vision.tracking import FrameStatus, Tracker
+from server.vision.pipeline import VisionPipeline
 from server.world import Plan, WorldState
 
 NS_PER_MS = 1_000_000
 HALT_REPEAT_NS = 100_000_000
 """While the robots must stand still, HALT_ALL goes out again every 100 ms (a radio is lossy)."""
 EVENTS_KEPT = 20
-PARAM_LOG_KEPT = 200
 
 
-class MatchLoop:
+class MatchLoop(Ticker):
     """One match: a source, the vision pipeline, the planner and a radio, joined tick by tick."""
 
     def __init__(
@@ -70,18 +57,16 @@ class MatchLoop:
         stale_after_ms: float = 250.0,
         fresh_to_resume: int = 5,
     ) -> None:
-        self.source = source
-        self.radio = radio
+        super().__init__()
+        self.source, self.radio, self.sim = source, radio, sim
         self.planner = Planner() if planner is None else planner
         self.clock: Clock = MonotonicClock() if clock is None else clock
-        self.publisher = publisher
-        self.recorder = recorder
+        self.publisher, self.recorder = publisher, recorder
         self.period_ns = round(1e9 / fps)
-        self.gate = VisionGate(round(stale_after_ms * NS_PER_MS), fresh_to_resume)
-        self.sim = sim
         if initial is None and sim is not None:
             initial = sim.truth()
-        self.pipeline = VisionPipeline(calibration, initial=initial)
+        gate = VisionGate(round(stale_after_ms * NS_PER_MS), fresh_to_resume)
+        self.seeing = Seeing(source, calibration, gate, self._event, initial)
         if sim is not None:
             sim.on_restart = self.planner.reset
         self.state = RunState.RUNNING
@@ -91,78 +76,71 @@ class MatchLoop:
         self.seq = 0
         self.errors = 0
         self.last_error: str | None = None
+        self.params_changed = ParamLog()
         self._last_halt_ns: int | None = None
         self._recent: deque[LoopEvent] = deque(maxlen=EVENTS_KEPT)
-        self._pending: deque[tuple[Callable[[], Any], Future[Any]]] = deque()
-        self._lock = threading.Lock()
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
         self._tick_events: list[LoopEvent] = []
-        self._last_result: VisionResult | None = None
-        self.latest_image: npt.NDArray[np.uint8] | None = None
-        """The newest camera image, by reference (sources hand out a new array per frame), for
-        the calibration page; it is encoded only when asked for."""
-        self.param_log: deque[ParamChange] = deque(maxlen=PARAM_LOG_KEPT)
-        self.param_rev = 0
 
-    # --- requests from other threads -------------------------------------------------------------
+    # --- what other threads read or ask for ------------------------------------------------------
 
-    def call(self, fn: Callable[[], Any]) -> Future[Any]:
-        """Run ``fn`` in the loop's thread at the start of the next tick; its result or error
-        comes back through the future."""
-        future: Future[Any] = Future()
-        with self._lock:
-            self._pending.append((fn, future))
-        return future
+    @property
+    def paced(self) -> bool:
+        return self.source.paced
+
+    @property
+    def params(self) -> Params:
+        return self.planner.params
+
+    @property
+    def pipeline(self) -> VisionPipeline:
+        return self.seeing.pipeline
+
+    @property
+    def calibration(self) -> Calibration:
+        return self.seeing.pipeline.calibration
+
+    @property
+    def latest_image(self) -> npt.NDArray[np.uint8] | None:
+        return self.seeing.latest_image
 
     def halt_now(self, reason: str) -> None:
         """Stop every robot at once (thread-safe), then hold them until ``start``."""
         self.radio.halt()
         self.call(lambda: self._set_state(RunState.HALTED, reason))
 
-    @property
-    def params(self) -> Params:
-        return self.planner.params
+    def recent_events(self) -> list[LoopEvent]:
+        return list(self._recent)
+
+    def stop(self, timeout_s: float = 2.0) -> None:
+        """Stop ticking, halt the robots, release the devices (idempotent)."""
+        self.stop_thread(timeout_s)
+        self.radio.close()
+        self.source.close()
+
+    # --- changes, run in the loop's thread through ``call`` ---------------------------------------
 
     def update_params(
         self, changes: Mapping[str, float], by: str, *, from_defaults: bool = False
     ) -> Params:
         """The one way the weights change (REST, reset, presets, the 3D view's sliders):
         ``changes`` applied to the current weights (or to the defaults), all or nothing, logged
-        with who asked (``by``) and recorded. Call in the loop's thread (through ``call``);
-        a bad value raises ParamError (a ValueError) naming it, and nothing changes."""
+        with who asked (``by``) and recorded. A bad value raises ParamError (a ValueError)
+        naming it, and nothing changes."""
         old = self.planner.params
         params = (DEFAULT_PARAMS if from_defaults else old).updated(changes)
-        diff = {
-            spec.name: (float(getattr(old, spec.name)), float(getattr(params, spec.name)))
-            for spec in PARAM_SPECS
-            if getattr(old, spec.name) != getattr(params, spec.name)
-        }
         self.planner.params = params
-        if diff:  # the change log lists real changes only
-            self.param_rev += 1
-            self.param_log.append(ParamChange(self.param_rev, self.clock.now_ns(), by, diff))
+        now_ns = self.clock.now_ns()
+        self.params_changed.add(old, params, now_ns, by)
         if self.recorder is not None:
-            self.recorder.record_params(self.clock.now_ns(), params, dict(changes), by)
+            self.recorder.record_params(now_ns, params, dict(changes), by)
         self._event("params", f"{by}: {', '.join(sorted(changes)) or 'all to defaults'}")
         return params
 
-    @property
-    def calibration(self) -> Calibration:
-        return self.pipeline.calibration
-
     def apply_pipeline(self, pipeline: VisionPipeline, by: str) -> None:
         """Use ``pipeline`` (built outside the loop for a new calibration or colour profile)
-        from now on, keeping the tracks; call in the loop's thread."""
-        old = self.pipeline.calibration
-        if pipeline.calibration.image_size != old.image_size:
-            w, h = old.image_size
-            raise ValueError(f"calibration is for another image size: this camera is {w}x{h}")
-        pipeline.tracker = self.pipeline.tracker
-        self.pipeline = pipeline
+        from now on, keeping the tracks."""
+        self.seeing.use(pipeline)
         self._event("calibration", by)
-
-    # --- match control (run in the loop thread through ``call``) ---------------------------------
 
     def start(self) -> None:
         self._set_state(RunState.RUNNING, "start")
@@ -178,18 +156,14 @@ class MatchLoop:
         self.planner.reset()
         if self.sim is not None:
             self.sim.reset(seed)
-            self._restart_tracking(self.sim.truth())
-        else:
-            self.pipeline.tracker.reset()
-        self.gate.restart()
+        self.seeing.restart(None if self.sim is None else self.sim.truth())
         self._event("reset", "" if seed is None else f"seed {seed}")
 
     def set_opponents(self, preset: str) -> None:
         sim = self._need_sim("opponents")
         sim.set_opponents(preset)
         self.planner.reset()
-        self._restart_tracking(sim.truth())
-        self.gate.restart()
+        self.seeing.restart(sim.truth())
         self._event("opponents", preset)
 
     def set_speed(self, speed: float) -> None:
@@ -204,13 +178,13 @@ class MatchLoop:
         self._need_sim("failure injection").set_failure(robot_id, failed)
         self._event("failure" if failed else "repair", f"robot {robot_id}")
 
+    def sim_status(self) -> SimStatus | None:
+        return None if self.sim is None else self.sim.status()
+
     def _need_sim(self, what: str) -> SimControls:
         if self.sim is None:
             raise LookupError(f"{what} needs the simulator (--source sim)")
         return self.sim
-
-    def _restart_tracking(self, world: WorldState) -> None:
-        self.pipeline.tracker = Tracker(world, params=self.pipeline.tracker.params)
 
     def _set_state(self, state: RunState, reason: str) -> None:
         if state is not RunState.RUNNING:
@@ -225,72 +199,25 @@ class MatchLoop:
         self._tick_events.append(event)
         self._recent.append(event)
 
-    def recent_events(self) -> list[LoopEvent]:
-        return list(self._recent)
-
-    # --- the thread ------------------------------------------------------------------------------
-
-    def start_thread(self) -> None:
-        if self._thread is not None:
-            return
-        self._stop.clear()
-        self._thread = threading.Thread(target=self._run, name="match loop", daemon=True)
-        self._thread.start()
-
-    def stop(self, timeout_s: float = 2.0) -> None:
-        """Stop ticking, halt the robots, release the devices (idempotent)."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(timeout_s)
-            self._thread = None
-        self.radio.close()
-        self.source.close()
-
-    @property
-    def running(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
-
-    def _run(self) -> None:
-        next_ns = self.clock.now_ns()
-        while not self._stop.is_set():
-            try:
-                self.tick()
-            except Exception as error:  # the loop must outlive any one bad tick
-                self.errors += 1
-                self.last_error = f"{type(error).__name__}: {error}"
-                self.radio.halt()
-                self.gate.restart()
-            now_ns = self.clock.now_ns()
-            if not self.source.paced:
-                next_ns = now_ns
-                continue
-            next_ns += self.period_ns
-            if next_ns < now_ns - self.period_ns:  # fell behind: do not burst to catch up
-                next_ns = now_ns
-            self.clock.wait_until(next_ns, self._stop)
-
-    def _apply_pending(self) -> None:
-        with self._lock:
-            pending, self._pending = self._pending, deque()
-        for fn, future in pending:
-            try:
-                future.set_result(fn())
-            except Exception as error:
-                future.set_exception(error)
-
     # --- one tick --------------------------------------------------------------------------------
+
+    def tick_failed(self, error: Exception) -> None:
+        self.errors += 1
+        self.last_error = f"{type(error).__name__}: {error}"
+        self.radio.halt()
+        self.seeing.gate.restart()
 
     def tick(self) -> Tick:
         start_ns = self.clock.now_ns()
         self._tick_events = []
-        self._apply_pending()
-        us: dict[str, float] = {}
+        self.run_pending()
+        seeing = self.seeing
         t0 = time.perf_counter_ns()
-        frame = None if self.state is RunState.PAUSED else self._capture()
+        frame = None if self.state is RunState.PAUSED else seeing.capture(start_ns)
         t1 = time.perf_counter_ns()
-        result = self._see(frame, start_ns) if frame is not None else self._last_result
+        result = seeing.see(frame, start_ns) if frame is not None else seeing.last_result
         t2 = time.perf_counter_ns()
-        world = result.world if result is not None else self._blank_world()
+        world = result.world if result is not None else seeing.world()
         plan: Plan | None = None
         fields: Inspection | None = None
         if frame is not None and result is not None:
@@ -299,9 +226,9 @@ class MatchLoop:
         sent = self._send(plan, world, start_ns)
         radio_tx = self.radio.written()
         t4 = time.perf_counter_ns()
-        us.update(capture=(t1 - t0) / 1e3, vision=(t2 - t1) / 1e3, plan=(t3 - t2) / 1e3)
-        us["radio"] = (t4 - t3) / 1e3
-        self._sim_events()
+        if self.sim is not None:
+            for kind, detail in self.sim.take_events():
+                self._event(kind, detail)
         tick = Tick(
             seq=self.seq,
             t_ns=start_ns,
@@ -310,10 +237,10 @@ class MatchLoop:
             sent=sent,
             state=self.state,
             coordination=self.coordination,
-            vision=self.gate.health(result),
+            vision=seeing.gate.health(result),
             timings=self.timings.stats()
             if self.seq % 10 == 0 or self.latest is None
-            else (self.latest.timings),
+            else self.latest.timings,
             loop_hz=self.timings.rate_hz(),
             radio=self.radio.stats(),
             params=self.planner.params,
@@ -329,43 +256,12 @@ class MatchLoop:
         if self.publisher is not None:
             self.publisher.publish(tick)
         t6 = time.perf_counter_ns()
+        stages = (("capture", t0, t1), ("vision", t1, t2), ("plan", t2, t3), ("radio", t3, t4))
+        us = {name: (b - a) / 1e3 for name, a, b in stages}
         us.update(record=(t5 - t4) / 1e3, publish=(t6 - t5) / 1e3, total=(t6 - t0) / 1e3)
         self.timings.add(start_ns, us)
         self.seq += 1
         return tick
-
-    def _capture(self) -> CapturedFrame | None:
-        try:
-            frame = self.source.read()
-        except Exception as error:  # a driver fault is a missing frame, not the end
-            return CapturedFrame(-1, self.clock.now_ns(), None, f"capture failed: {error}")
-        if frame is not None and frame.image is not None:
-            self.latest_image = frame.image
-        if frame is None and not self.gate.source_ended:
-            self.gate.source_ended = True
-            self._event("source_ended", self.source.name)
-        return frame
-
-    def _see(self, frame: CapturedFrame, now_ns: int) -> VisionResult:
-        if frame.image is None:
-            # No image: keep the tracks as they are (a missing frame's time may come from
-            # another clock than the camera's, and must not move the tracker's).
-            tracker = self.pipeline.tracker
-            result = VisionResult(
-                tracker.world(),
-                Detections(),
-                frame.t_ns,
-                FrameStatus.COASTED,
-                frame.error or "no frame",
-                home_ages_ns=tracker.home_ages_ns(),
-            )
-        else:
-            result = self.pipeline.process(frame.image, frame.t_ns)
-        change = self.gate.observe(result, now_ns)
-        if change is not None:
-            self._event(*change)
-        self._last_result = result
-        return result
 
     def _plan(self, world: WorldState) -> tuple[Plan | None, Inspection | None]:
         try:
@@ -379,7 +275,7 @@ class MatchLoop:
             return None, None
 
     def _send(self, plan: Plan | None, world: WorldState, now_ns: int) -> bool:
-        gate = self.gate
+        gate = self.seeing.gate
         holding = self.sim is not None and self.sim.holding
         go = self.state is RunState.RUNNING and not (gate.stale or holding or gate.source_ended)
         if go and plan is not None:
@@ -390,14 +286,3 @@ class MatchLoop:
             self.radio.halt()
             self._last_halt_ns = now_ns
         return False
-
-    def _blank_world(self) -> WorldState:
-        return self.pipeline.tracker.world()
-
-    def _sim_events(self) -> None:
-        if self.sim is not None:
-            for kind, detail in self.sim.take_events():
-                self._event(kind, detail)
-
-    def sim_status(self) -> SimStatus | None:
-        return None if self.sim is None else self.sim.status()

@@ -79,10 +79,10 @@ def params_log(console: ConsoleDep, since: Annotated[int, Query(ge=0)] = 0) -> d
             "by": c.by,
             "changes": {name: list(pair) for name, pair in c.changes.items()},
         }
-        for c in list(loop.param_log)
+        for c in list(loop.params_changed.entries)
         if c.rev > since
     ]
-    return {"rev": loop.param_rev, "entries": entries}
+    return {"rev": loop.params_changed.rev, "entries": entries}
 
 
 @router.get("/presets")
