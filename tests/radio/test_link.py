@@ -261,3 +261,32 @@ def test_pipe_link_drives_the_simulated_firmware() -> None:
     for frame in decoder.feed(link.read()):
         firmware.receive(frame, 1_010_000_000)
     assert firmware.active_command is Command.HALT
+
+
+def test_a_pipe_with_a_far_end_delivers_every_frame_at_once_and_shows_what_it_wrote() -> None:
+    from server.sim.firmware import Firmware
+
+    decoder = FrameDecoder()
+    firmware = Firmware(3)
+    received: list[RadioFrame] = []
+
+    def robots(data: bytes) -> None:
+        for frame in decoder.feed(data):
+            firmware.receive(frame, 1_000_000_000)
+            received.append(frame)
+
+    link = PipeLink(capacity_frames=2, deliver=robots)
+    for t_ms in (1, 2, 3):
+        world, plan = world_and_plan(t_ms * 1_000_000)
+        link.send(plan, world)
+    # Nothing waits in the pipe, so nothing is stale: the robots had every frame, in order.
+    assert [f.t_ms for f in received] == [1, 2, 3]
+    assert link.stats().dropped_stale == 0 and link.read() == b""
+    assert firmware.active_command is Command.GOTO
+    shown = link.written()  # the newest frames (capacity 2) went on the air
+    assert [f.t_ms for f in FrameDecoder().feed(shown)] == [2, 3]
+    assert link.written() == b""
+    link.halt()
+    assert received[-1].halt_all and firmware.active_command is Command.HALT
+    link.close()
+    assert [f.halt_all for f in FrameDecoder().feed(link.written())] == [True, True]
