@@ -3,9 +3,9 @@
 Each tick: read a frame -> vision -> world -> plan -> radio -> record -> publish, timed per
 stage. It owns the devices in its own thread (``Ticker``) and survives a bad frame, a stalled
 camera or a lost radio; stale vision (``VisionGate``) halts the robots. Operators' requests
-(parameters, match control) run at the start of the next tick, so the loop's state is only ever
-touched by its own thread. It cannot tell the simulator from the field: a simulated world is
-only the ``SimControls`` it may hold, and the radio is any ``RadioLink``.
+(parameters, ``MatchControl``) run at the start of the next tick, so the loop's state is only
+ever touched by its own thread. It cannot tell the simulator from the field: a simulated world
+is only the ``SimControls`` it may hold, and the radio is any ``RadioLink``.
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ import numpy.typing as npt
 
 from server.console.clock import Clock, MonotonicClock
 from server.console.controls import LoopSource, SimControls
+from server.console.match_control import MatchControl
 from server.console.param_log import ParamLog
-from server.console.runner import Ticker
 from server.console.seeing import Seeing, VisionGate
-from server.console.ticks import LoopEvent, Publisher, RunState, SimStatus, Tick, TickRecorder
+from server.console.ticks import LoopEvent, Publisher, RunState, Tick, TickRecorder
 from server.console.timings import StageTimings
 from server.maps.control_arm import control_arm_plan
 from server.maps.params import DEFAULT_PARAMS, Params
@@ -38,7 +38,7 @@ HALT_REPEAT_NS = 100_000_000
 EVENTS_KEPT = 20
 
 
-class MatchLoop(Ticker):
+class MatchLoop(MatchControl):
     """One match: a source, the vision pipeline, the planner and a radio, joined tick by tick."""
 
     def __init__(
@@ -103,11 +103,6 @@ class MatchLoop(Ticker):
     def latest_image(self) -> npt.NDArray[np.uint8] | None:
         return self.seeing.latest_image
 
-    def halt_now(self, reason: str) -> None:
-        """Stop every robot at once (thread-safe), then hold them until ``start``."""
-        self.radio.halt()
-        self.call(lambda: self._set_state(RunState.HALTED, reason))
-
     def recent_events(self) -> list[LoopEvent]:
         return list(self._recent)
 
@@ -141,58 +136,6 @@ class MatchLoop(Ticker):
         from now on, keeping the tracks."""
         self.seeing.use(pipeline)
         self._event("calibration", by)
-
-    def start(self) -> None:
-        self._set_state(RunState.RUNNING, "start")
-        if self.sim is not None:
-            self.sim.resume()
-
-    def pause(self) -> None:
-        self._set_state(RunState.PAUSED, "pause")
-        if self.sim is not None:
-            self.sim.pause()
-
-    def reset(self, seed: int | None = None) -> None:
-        self.planner.reset()
-        if self.sim is not None:
-            self.sim.reset(seed)
-        self.seeing.restart(None if self.sim is None else self.sim.truth())
-        self._event("reset", "" if seed is None else f"seed {seed}")
-
-    def set_opponents(self, preset: str) -> None:
-        sim = self._need_sim("opponents")
-        sim.set_opponents(preset)
-        self.planner.reset()
-        self.seeing.restart(sim.truth())
-        self._event("opponents", preset)
-
-    def set_speed(self, speed: float) -> None:
-        self._need_sim("speed").set_speed(speed)
-
-    def set_coordination(self, on: bool) -> None:
-        self.coordination = on
-        self.planner.reset()
-        self._event("coordination", "on" if on else "off")
-
-    def set_failure(self, robot_id: int, failed: bool) -> None:
-        self._need_sim("failure injection").set_failure(robot_id, failed)
-        self._event("failure" if failed else "repair", f"robot {robot_id}")
-
-    def sim_status(self) -> SimStatus | None:
-        return None if self.sim is None else self.sim.status()
-
-    def _need_sim(self, what: str) -> SimControls:
-        if self.sim is None:
-            raise LookupError(f"{what} needs the simulator (--source sim)")
-        return self.sim
-
-    def _set_state(self, state: RunState, reason: str) -> None:
-        if state is not RunState.RUNNING:
-            self.radio.halt()
-            self._last_halt_ns = self.clock.now_ns()
-        if state is not self.state:
-            self._event(state.value, reason)
-        self.state = state
 
     def _event(self, kind: str, detail: str = "") -> None:
         event = LoopEvent(self.clock.now_ns(), kind, detail)
