@@ -37,20 +37,23 @@ def free_ball(physics: Physics, spot: tuple[float, float], field: FieldSpec) -> 
     """Ball to ``spot``; robots within CLEAR_RADIUS_M of it are moved back towards their goal."""
     sx, sy = spot
     physics.teleport_ball(sx, sy)
-    placed = 0
-    for index in range(len(physics.home)):
-        pose = physics.home_pose(index)
-        away = clear_of(pose.x_m, pose.y_m, sx, sy, field.home_goal_m, placed)
-        if away is not None:
-            placed += 1
-            physics.teleport_home(index, away[0], away[1], pose.theta_rad)
-    placed = 0
-    for index in range(len(physics.opponents)):
-        pose = physics.opponent_pose(index)
-        away = clear_of(pose.x_m, pose.y_m, sx, sy, field.opponent_goal_m, placed)
-        if away is not None:
-            placed += 1
-            physics.teleport_opponent(index, away[0], away[1], pose.theta_rad)
+    teams = (
+        (len(physics.home), physics.home_pose, physics.teleport_home, field.home_goal_m),
+        (
+            len(physics.opponents),
+            physics.opponent_pose,
+            physics.teleport_opponent,
+            field.opponent_goal_m,
+        ),
+    )
+    for count, pose_of, teleport, goal in teams:
+        placed = 0
+        for index in range(count):
+            pose = pose_of(index)
+            away = clear_of(pose.x_m, pose.y_m, sx, sy, goal, placed)
+            if away is not None:
+                placed += 1
+                teleport(index, away[0], away[1], pose.theta_rad)
 
 
 def clear_of(
