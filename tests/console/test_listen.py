@@ -8,8 +8,9 @@ import pytest
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.sim_source import SimSource, sim_radio
-from server.console.stream import Broadcaster, SubscriptionError, parse_field_key, select_grid
+from server.console.stream import Broadcaster
 from server.console.ticks import Tick
+from server.maps.inspect import FieldKeyError, parse_field_key, select_grid
 
 
 def test_a_listener_sees_every_tick_and_the_fields_it_wants() -> None:
@@ -38,7 +39,7 @@ def test_a_listener_sees_every_tick_and_the_fields_it_wants() -> None:
     assert (
         last.fields is not None and select_grid(last.fields, parse_field_key("kick_to")) is not None
     )
-    with pytest.raises(SubscriptionError):
+    with pytest.raises(FieldKeyError):
         listener.want(("no_such_field",))
     hub.unlisten(listener)
     assert not hub.wants_fields()
