@@ -11,6 +11,8 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import threading
+from collections.abc import Callable
+from dataclasses import dataclass
 
 from server.console.ticks import Tick
 from server.console.wire import Encoded, encode_tick
@@ -47,6 +49,7 @@ class Broadcaster:
         self.latest: Encoded | None = None
         self.clients: set[Client] = set()
         self._keys: frozenset[str] = frozenset()
+        self._listeners: list[Listener] = []
         self._aio: asyncio.AbstractEventLoop | None = None
         self._lock = threading.Lock()
 
@@ -56,6 +59,8 @@ class Broadcaster:
     # called from the match loop's thread
     def publish(self, tick: Tick) -> None:
         self.latest = encode_tick(tick, self._keys)
+        for listener in self._listeners:
+            listener.on_tick(tick)
         aio = self._aio
         if aio is not None and self.clients and not aio.is_closed():
             # The event loop may close between the check and the call (at shutdown).
@@ -107,4 +112,33 @@ class Broadcaster:
 
     def _refresh_keys(self) -> None:
         with self._lock:
-            self._keys = frozenset(k for c in self.clients for k in c.keys)
+            keys = {k for c in self.clients for k in c.keys}
+            keys.update(k for listener in self._listeners for k in listener.keys)
+            self._keys = frozenset(keys)
+
+    def listen(self, on_tick: Callable[[Tick], None]) -> Listener:
+        """An in-process viewer (the 3D view): ``on_tick`` gets every tick in the loop's thread,
+        with the fields of its keys (``Listener.want``) inspected; it must only hand it on."""
+        listener = Listener(self, on_tick)
+        self._listeners = [*self._listeners, listener]
+        return listener
+
+    def unlisten(self, listener: Listener) -> None:
+        self._listeners = [item for item in self._listeners if item is not listener]
+        self._refresh_keys()
+
+
+@dataclass
+class Listener:
+    """An in-process viewer of the stream: the ticks themselves, no encoded frames."""
+
+    hub: Broadcaster
+    on_tick: Callable[[Tick], None]
+    keys: tuple[str, ...] = ()
+
+    def want(self, keys: tuple[str, ...]) -> None:
+        """The fields this viewer shows (none: the planner is not asked for them)."""
+        parsed = tuple(str(parse_field_key(key)) for key in keys)
+        if parsed != self.keys:
+            self.keys = parsed
+            self.hub._refresh_keys()

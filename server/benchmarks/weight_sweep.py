@@ -7,7 +7,8 @@ kicker beside the ball near the opponent goal, play by the left wall) at ``STEPS
 the weight's range, and records each robot's target. It prints, per weight, the largest move of
 any target between two neighbouring values, and writes the plot to docs/weight-sweep.png.
 
-Run with ``python -m benchmarks.weight_sweep [--out PATH]``; docs/planner.md quotes the result.
+Run with ``python -m server.benchmarks.weight_sweep [--out PATH]``; docs/planner.md quotes the
+result.
 """
 
 from __future__ import annotations
