@@ -11,7 +11,7 @@ WEB := web
 WEB_STAMP := $(WEB)/node_modules/.installed
 CHROMIUM ?= /usr/bin/chromium
 
-.PHONY: run test lint typecheck pytest browser bench experiment clean
+.PHONY: run test test-faults lint typecheck pytest browser bench experiment clean
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -31,6 +31,11 @@ run: $(STAMP) $(WEB_STAMP)
 
 ## Install what the tests need, then lint, type-check and run every test
 test: $(STAMP) $(WEB_STAMP) browser lint typecheck pytest
+
+## The whole fault battery at full counts; prints one table (docs/reliability.md)
+test-faults: $(STAMP) $(WEB_STAMP)
+	cd $(WEB) && npm run --silent build
+	MAPS_FAULTS=full $(VENV)/bin/pytest -m faults -p no:cacheprovider $(ARGS)
 
 # The browser tests drive Debian's Chromium (Playwright never downloads a browser of its own).
 browser:

@@ -14,6 +14,7 @@ from typing import NoReturn, Protocol, cast
 
 from server import __version__
 from server.errors import UserError
+from server.textfiles import clipped
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -59,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         return int(args._run(args))
     except UserError as error:
-        print(f"maps-console: error: {error}", file=sys.stderr)
+        print(f"maps-console: error: {clipped(str(error))}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("maps-console: interrupted", file=sys.stderr)

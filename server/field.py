@@ -22,6 +22,10 @@ Grid64: TypeAlias = npt.NDArray[np.float64]
 BoolGrid: TypeAlias = npt.NDArray[np.bool_]
 
 MAX_CELLS_PER_AXIS = 1000
+MAX_FIELD_M = 20.0
+"""No dimension of a field is longer (RoboCup's largest small-size field is 12 m); radio frames
+carry positions in millimetres as 16-bit integers, so anything past 32.7 m from the centre
+could not be sent anyway."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,6 +46,8 @@ class FieldSpec:
                 raise ValueError(f"field.{name} must be a number, got {value!r}")
             if not math.isfinite(value) or value <= 0:
                 raise ValueError(f"field.{name} must be a positive finite number, got {value!r}")
+            if value > MAX_FIELD_M:
+                raise ValueError(f"field.{name} must be at most {MAX_FIELD_M:g} m, got {value!r}")
         if self.goal_width_m >= self.width_m:
             raise ValueError(
                 f"field.goal_width_m ({self.goal_width_m}) must be less than width_m "

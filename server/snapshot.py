@@ -6,14 +6,14 @@ as one ``SnapshotError`` naming where it is (``home[1].role: unknown role 'strik
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from typing import Any
 
 from server.field import FieldSpec
 from server.maps.params import ParamError, Params
-from server.world import Ball, HomeRobot, Opponent, Plan, Role, WorldState
+from server.textfiles import parse_json, shown
+from server.world import MAX_PER_SIDE, Ball, HomeRobot, Opponent, Plan, Role, WorldState
 
 FIELD_KEYS = ("length_m", "width_m", "goal_width_m", "goal_depth_m", "nx", "ny")
 BALL_MARGIN_M = 0.03
@@ -26,7 +26,7 @@ class SnapshotError(ValueError):
 
 def _number(value: object, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise SnapshotError(f"{where}: expected a number, got {json.dumps(value)}")
+        raise SnapshotError(f"{where}: expected a number, got {shown(value)}")
     if not math.isfinite(value):
         raise SnapshotError(f"{where}: expected a finite number, got {value}")
     return float(value)
@@ -34,10 +34,12 @@ def _number(value: object, where: str) -> float:
 
 def _object(value: object, where: str, allowed: tuple[str, ...]) -> Mapping[str, Any]:
     if not isinstance(value, dict):
-        raise SnapshotError(f"{where}: expected an object, got {json.dumps(value)}")
+        raise SnapshotError(f"{where}: expected an object, got {shown(value)}")
     unknown = sorted(set(value) - set(allowed))
     if unknown:
-        raise SnapshotError(f"{where}: unknown key '{unknown[0]}' (allowed: {', '.join(allowed)})")
+        raise SnapshotError(
+            f"{where}: unknown key {shown(unknown[0])} (allowed: {', '.join(allowed)})"
+        )
     return value
 
 
@@ -50,11 +52,9 @@ def _required(obj: Mapping[str, Any], key: str, where: str) -> Any:
 def parse_world(text: str) -> tuple[WorldState, Params]:
     """A world snapshot and its parameter overrides from JSON text."""
     try:
-        data = json.loads(text, parse_constant=_reject_constant)
-    except json.JSONDecodeError as error:
-        raise SnapshotError(
-            f"malformed JSON at line {error.lineno} column {error.colno}: {error.msg}"
-        ) from None
+        data = parse_json(text, parse_constant=_reject_constant)
+    except ValueError as error:
+        raise SnapshotError(str(error)) from None
     return world_from_dict(data)
 
 
@@ -68,16 +68,22 @@ def world_from_dict(data: object) -> tuple[WorldState, Params]:
     ball = _ball(_required(top, "ball", "world"), field)
     home_list = _required(top, "home", "world")
     if not isinstance(home_list, list):
-        raise SnapshotError(f"home: expected a list of robots, got {json.dumps(home_list)}")
+        raise SnapshotError(f"home: expected a list of robots, got {shown(home_list)}")
     opp_list = _required(top, "opponents", "world")
     if not isinstance(opp_list, list):
-        raise SnapshotError(f"opponents: expected a list, got {json.dumps(opp_list)}")
+        raise SnapshotError(f"opponents: expected a list, got {shown(opp_list)}")
+    # Checked before any item is: a radio frame carries at most 255 of each.
+    for name, items in (("home", home_list), ("opponents", opp_list)):
+        if len(items) > MAX_PER_SIDE:
+            raise SnapshotError(
+                f"{name}: {len(items)} entries; a world holds at most {MAX_PER_SIDE}"
+            )
     home = tuple(_home_robot(item, f"home[{i}]", field) for i, item in enumerate(home_list))
     opponents = tuple(_opponent(item, f"opponents[{i}]", field) for i, item in enumerate(opp_list))
     params = _params(top.get("params", {}))
     t_ns = top.get("t_ns", 0)
     if isinstance(t_ns, bool) or not isinstance(t_ns, int) or t_ns < 0:
-        raise SnapshotError(f"t_ns: expected a non-negative integer, got {json.dumps(t_ns)}")
+        raise SnapshotError(f"t_ns: expected a non-negative integer, got {shown(t_ns)}")
     try:
         world = WorldState(ball=ball, home=home, opponents=opponents, field=field, t_ns=t_ns)
     except ValueError as error:
@@ -118,7 +124,7 @@ def _home_robot(value: object, where: str, field: FieldSpec) -> HomeRobot:
     obj = _object(value, where, ("id", "x", "y", "theta", "role", "vx", "vy"))
     robot_id = _required(obj, "id", where)
     if isinstance(robot_id, bool) or not isinstance(robot_id, int) or not 0 <= robot_id <= 255:
-        raise SnapshotError(f"{where}.id: expected an integer in [0, 255], got {robot_id!r}")
+        raise SnapshotError(f"{where}.id: expected an integer in [0, 255], got {shown(robot_id)}")
     x_m = _number(_required(obj, "x", where), f"{where}.x")
     y_m = _number(_required(obj, "y", where), f"{where}.y")
     theta = _number(obj.get("theta", 0.0), f"{where}.theta")
@@ -128,7 +134,7 @@ def _home_robot(value: object, where: str, field: FieldSpec) -> HomeRobot:
     except ValueError:
         names = ", ".join(role.value for role in Role)
         raise SnapshotError(
-            f"{where}.role: unknown role {json.dumps(role_name)} (expected one of {names})"
+            f"{where}.role: unknown role {shown(role_name)} (expected one of {names})"
         ) from None
     _check_on_field(field, x_m, y_m, where)
     vx = _number(obj.get("vx", 0.0), f"{where}.vx")
@@ -148,7 +154,7 @@ def _opponent(value: object, where: str, field: FieldSpec) -> Opponent:
 
 def _params(value: object) -> Params:
     if not isinstance(value, dict):
-        raise SnapshotError(f"params: expected an object, got {json.dumps(value)}")
+        raise SnapshotError(f"params: expected an object, got {shown(value)}")
     try:
         return Params().updated(value)
     except ParamError as error:

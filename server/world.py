@@ -98,6 +98,10 @@ class Opponent:
         _check_finite("opponent", x=self.x_m, y=self.y_m, vx=self.vx_mps, vy=self.vy_mps)
 
 
+MAX_PER_SIDE = 255
+"""Home robots, and opponents, a world may hold: a radio frame carries at most 255 of each."""
+
+
 @dataclass(frozen=True, slots=True)
 class WorldState:
     """Everything the planner knows at one instant."""
@@ -109,6 +113,8 @@ class WorldState:
     t_ns: int = 0
 
     def __post_init__(self) -> None:
+        if len(self.home) > MAX_PER_SIDE or len(self.opponents) > MAX_PER_SIDE:
+            raise ValueError(f"a world holds at most {MAX_PER_SIDE} robots and opponents")
         ids = [robot.id for robot in self.home]
         if len(set(ids)) != len(ids):
             raise ValueError(f"home robot ids must be unique, got {ids}")

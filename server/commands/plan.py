@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from server.errors import UserError
 from server.maps.planner import plan_step
 from server.snapshot import SnapshotError, parse_world, plan_to_dict
+from server.textfiles import MAX_TEXT_FILE_BYTES, TextFileError, read_text_file
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,17 +24,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _read(path: str) -> str:
     if path == "-":
-        return sys.stdin.read()
+        return sys.stdin.read(MAX_TEXT_FILE_BYTES + 1)
     try:
-        return Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise UserError(f"{path}: is a directory, not a world snapshot") from None
-    except UnicodeDecodeError:
-        raise UserError(f"{path}: not UTF-8 text") from None
-    except OSError as error:
-        raise UserError(f"{path}: {error.strerror}") from None
+        return read_text_file(path)
+    except TextFileError as error:
+        raise UserError(f"{path}: {error}") from None
 
 
 def run(args: argparse.Namespace) -> int:

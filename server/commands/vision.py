@@ -12,11 +12,11 @@ import argparse
 import json
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
 from server.errors import UserError
 from server.snapshot import SnapshotError, parse_world, world_to_dict
+from server.textfiles import TextFileError, read_text_file
 from server.vision.calibration import load_calibration
 from server.vision.pipeline import VisionPipeline, VisionResult
 from server.vision.sources import FolderSource, FrameSource, VideoSource
@@ -49,11 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def load_initial(path: str) -> WorldState:
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as error:
-        raise UserError(f"initial {path}: cannot read ({error.strerror})") from None
-    except UnicodeDecodeError:
-        raise UserError(f"initial {path}: not a text (JSON) file") from None
+        text = read_text_file(path)
+    except TextFileError as error:
+        raise UserError(f"initial {path}: {error}") from None
     try:
         world, _ = parse_world(text)
     except SnapshotError as error:

@@ -14,8 +14,10 @@ from fastapi import FastAPI, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from server import __version__
+from server.console.guards import CALIBRATION_BODY_BYTES, TokenFirst, trusted_hosts
 from server.console.routes import api, calibration, dashboard, live, match, pages
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
@@ -54,20 +56,21 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
         description="The live match console: loop health and state, the planner's parameters, "
         "match control. Routes that change the match need `Authorization: Bearer <token>`.",
         lifespan=lifespan,
+        max_body_size=settings.max_body_bytes,
     )
     app.state.token = settings.token
     app.state.console = None
     app.state.viser = None
     app.add_exception_handler(RequestValidationError, _validation_error)
-    for router in (
-        api.router,
-        dashboard.router,
-        match.router,
-        calibration.router,
-        live.router,
-        pages.router,
-    ):
+    app.add_middleware(TokenFirst, token=settings.token)
+    # Added last, so it runs first: a request for a foreign host name gets nothing else.
+    app.add_middleware(
+        TrustedHostMiddleware, allowed_hosts=trusted_hosts(settings.host, settings.allowed_hosts)
+    )
+    for router in (api.router, dashboard.router, match.router, live.router, pages.router):
         app.include_router(router)
+    calibration_bytes = max(settings.max_body_bytes, CALIBRATION_BODY_BYTES)
+    app.include_router(calibration.router, max_body_size=calibration_bytes)
     return app
 
 

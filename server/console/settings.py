@@ -50,6 +50,10 @@ class ConsoleSettings(BaseSettings):
     """Port of the viser 3D view on 127.0.0.1 (0: any free port; -1: no 3D view)."""
     allowed_origins: tuple[str, ...] = ()
     """Extra browser origins allowed on WebSockets (the console's own is always allowed)."""
+    allowed_hosts: tuple[str, ...] = ()
+    """Extra names the Host header may carry (loopback and the bound address always may)."""
+    max_body_bytes: int = Field(64 * 1024, ge=1024, le=64 * 1024 * 1024)
+    """Largest request body read (the calibration page's routes take 1 MiB, or this if more)."""
 
     @field_validator("token")
     @classmethod

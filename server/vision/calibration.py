@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from server.errors import UserError
+from server.textfiles import parse_json, read_text_file
 from server.vision.markers import MarkerSpec
 from server.vision.profile import ColourProfile, default_profile
 
@@ -209,17 +210,9 @@ class Calibration:
 def load_calibration(path: str | Path) -> Calibration:
     """Read a calibration file; any problem is one CalibrationError naming the file."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as error:
-        raise CalibrationError(f"calibration {path}: cannot read ({error.strerror})") from None
-    except UnicodeDecodeError:
-        raise CalibrationError(f"calibration {path}: not a text (JSON) file") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise CalibrationError(
-            f"calibration {path}: invalid JSON at line {error.lineno} column {error.colno}"
-        ) from None
+        data = parse_json(read_text_file(path))
+    except ValueError as error:  # TextFileError, malformed or too deeply nested JSON
+        raise CalibrationError(f"calibration {path}: {error}") from None
     try:
         return Calibration.from_json(data)
     except (ValueError, TypeError) as error:

@@ -9,7 +9,9 @@ loop carries on. Only opening a source that cannot exist (no such folder or file
 
 from __future__ import annotations
 
+import io
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,11 +20,17 @@ from typing import Protocol
 import cv2
 import numpy as np
 import numpy.typing as npt
+from PIL import Image, UnidentifiedImageError
 
 from server.errors import UserError
 from server.sim.camera import SimCamera
+from server.textfiles import TextFileError, read_regular_file
 from server.world import WorldState
 
+MAX_IMAGE_SIDE = 4096
+MAX_IMAGE_PIXELS = MAX_IMAGE_SIDE * MAX_IMAGE_SIDE
+"""A 4K camera gives 8.3 million pixels; 16.8 million is twice that, 50 MB decoded."""
+MAX_IMAGE_FILE_BYTES = 64 * 1024 * 1024
 IMAGE_SUFFIXES = frozenset({".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".webp"})
 REOPEN_AFTER_FAILURES = 30
 
@@ -43,12 +51,16 @@ class FrameSource(Protocol):
 
 
 def read_image(path: Path) -> tuple[npt.NDArray[np.uint8] | None, str | None]:
-    """An 8-bit BGR image from a file, or the reason it cannot be one."""
-    try:
-        data = np.fromfile(path, dtype=np.uint8)
-    except OSError as error:
-        return None, f"cannot read {path.name}: {error.strerror}"
-    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    """An 8-bit BGR image from a file, or the reason it cannot be one.
+
+    The file must be a regular file of at most ``MAX_IMAGE_FILE_BYTES`` whose header (read by
+    Pillow, which does not decode) gives at most ``MAX_IMAGE_PIXELS``: a small PNG can claim
+    30000x30000 pixels, 2.7 GB decoded.
+    """
+    data, error = _bounded_image_file(path)
+    if data is None:
+        return None, error
+    image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
     if image is None:
         return None, f"cannot decode {path.name} as an image"
     if image.dtype != np.uint8:
@@ -58,6 +70,38 @@ def read_image(path: Path) -> tuple[npt.NDArray[np.uint8] | None, str | None]:
     if image.shape[2] == 4:
         image = cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)
     return np.asarray(image, dtype=np.uint8), None
+
+
+def _bounded_image_file(path: Path) -> tuple[bytes | None, str | None]:
+    try:
+        data = read_regular_file(path, MAX_IMAGE_FILE_BYTES)
+    except TextFileError as error:
+        return None, f"{path.name}: {error}"
+    size = _header_size(data)
+    if size is None:
+        return None, f"cannot decode {path.name} as an image"
+    if size[0] < 0 or size[0] * size[1] > MAX_IMAGE_PIXELS:
+        claims = f"{size[0]}x{size[1]}" if size[0] > 0 else f"over {2 * Image.MAX_IMAGE_PIXELS}"
+        return None, (
+            f"{path.name} is {claims} pixels; vision reads at most {MAX_IMAGE_PIXELS} "
+            f"({MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE})"
+        )
+    return data, None
+
+
+def _header_size(data: bytes) -> tuple[int, int] | None:
+    """Width and height from an image file's header, without decoding its pixels; (-1, -1)
+    when Pillow itself refuses to open an image that large."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+        try:
+            with Image.open(io.BytesIO(data)) as image:
+                width, height = image.size
+        except Image.DecompressionBombError:
+            return -1, -1
+        except (UnidentifiedImageError, OSError, ValueError, SyntaxError):
+            return None  # SyntaxError: how some of Pillow's parsers report a bad header
+    return int(width), int(height)
 
 
 class FolderSource:

@@ -28,7 +28,7 @@ def client(recordings: Path) -> Iterator[TestClient]:
         calibrations=recordings / "calibrations",
     )
     app = create_app(settings)
-    with TestClient(app) as test_client:
+    with TestClient(app, base_url="http://127.0.0.1") as test_client:
         yield test_client
 
 

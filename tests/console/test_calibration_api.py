@@ -36,7 +36,7 @@ def client(calibrations: Path) -> Iterator[TestClient]:
         calibrations=calibrations,
         viser_port=-1,
     )
-    with TestClient(create_app(settings)) as test_client:
+    with TestClient(create_app(settings), base_url="http://127.0.0.1") as test_client:
         deadline = time.monotonic() + 20
         while not test_client.get("/api/calibration").json()["has_frame"]:
             assert time.monotonic() < deadline, "the loop never produced a camera frame"

@@ -104,7 +104,7 @@ def test_the_minimal_design_form_loads(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("content", "message"),
     [
-        ("{not json", "invalid JSON at line 1"),
+        ("{not json", "malformed JSON at line 1"),
         ("[1, 2]", "must be a JSON object"),
         ('{"image_size": [780, 580]}', "missing 'homography'"),
         ('{"image_size": [780, 580], "homography": [[1, 0], [0, 1]]}', "shape \\[3, 3\\]"),
