@@ -26,6 +26,7 @@ from server.errors import UserError
 from server.sim.opponents import LAYOUTS
 
 SEND_BUFFER_BYTES = 32 * 1024
+WS_MAX_MESSAGE_BYTES = 64 * 1024
 GRACEFUL_S = 0.25
 """How long open connections get to close at shutdown (a client that never reads is cut)."""
 
@@ -139,6 +140,8 @@ def run(args: argparse.Namespace) -> int:
         # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
         timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
         lifespan="on",
+        # A client's messages are small subscriptions; a bigger one closes its socket (1009).
+        ws_max_size=WS_MAX_MESSAGE_BYTES,
     )
     server = _Server(config, console)
     port = sock.getsockname()[1]

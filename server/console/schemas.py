@@ -21,6 +21,8 @@ _STRICT = ConfigDict(extra="forbid", strict=True)
 class Health(BaseModel):
     status: Literal["ok", "degraded"]
     """``degraded``: vision is stale, the radio link is down or the loop has stopped."""
+    reasons: list[str] = []
+    """Why it is degraded, one line each (``radio: write to ... timed out: ...``)."""
     version: str
     source: str
     radio: str

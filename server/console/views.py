@@ -56,8 +56,15 @@ def health(console: Console) -> schemas.Health:
     alive = loop.running
     recorder = console.recorder
     clients, lagging = console.hub.lag()
+    reasons = [] if alive else ["loop: stopped"]
+    if stale:
+        reasons.append("vision: no fresh frame")
+    if not link_up:
+        error = None if tick is None else tick.radio.last_error
+        reasons.append(f"radio: {error or 'link down'}")
     return schemas.Health(
-        status="ok" if alive and not stale and link_up else "degraded",
+        status="degraded" if reasons else "ok",
+        reasons=reasons,
         version=__version__,
         source=console.source_name,
         radio=console.settings.radio,

@@ -22,6 +22,10 @@ from server.world import Plan, WorldState
 
 NS_PER_MS = 1_000_000
 BITS_PER_BYTE = 10  # 8N1: start bit, 8 data bits, stop bit
+STALL_RETRY_S = 0.1
+"""While the receiver takes no bytes, how often HALT_ALL is tried again (plans are dropped)."""
+STALLED_WRITE_TIMEOUT_S = 0.05
+"""A stalled port's write timeout, so neither a retry nor the last HALT_ALL at close blocks."""
 PortFactory = Callable[[str, int], Any]
 """Opens a port (url, baud) and returns a pyserial-like object (write, close)."""
 
@@ -89,6 +93,8 @@ class SerialLink:
         self._seq = 0
         self._last: RadioFrame | None = None
         self._next_free_ns = 0
+        self._stalled = False
+        self._write_timeout_s: float | None = None
         self._thread = threading.Thread(target=self._run, name=f"radio {url}", daemon=True)
         self._thread.start()
 
@@ -166,6 +172,10 @@ class SerialLink:
                     port = self._write(port, self._halts(), lead=b"\x00")
                     continue
                 opened_before = True
+            if self._stalled:
+                port = self._retry_stalled(port)
+                if port is None or self._stalled:
+                    continue
             self._wait_wire_free()
             with self._cond:
                 self._cond.wait_for(
@@ -192,6 +202,20 @@ class SerialLink:
                     continue
                 port = self._write(port, [frame])
 
+    def _retry_stalled(self, port: Any) -> Any:
+        """Wait a little, then HALT_ALL (the robots drove on stale commands meanwhile); on close,
+        the last HALT_ALL is tried once and the port closed, never waiting out a full timeout."""
+        with self._cond:
+            self._cond.wait_for(lambda: self._closing, timeout=STALL_RETRY_S)
+            closing = self._closing
+            self._halt_pending = False  # these halts are it
+        # A leading 0x00 ends the half frame the timed-out write left at the receiver.
+        port = self._write(port, self._halts(), lead=b"\x00")
+        if closing:
+            self._close_port(port)
+            return None
+        return port
+
     def _halts(self) -> list[RadioFrame]:
         frames = []
         for index in range(self._halt_repeats):
@@ -216,10 +240,15 @@ class SerialLink:
                 written = port.write(wire)
                 if written is not None and written != len(wire):
                     raise serial.SerialException(f"short write: {written} of {len(wire)} bytes")
+            except serial.SerialTimeoutException:
+                self._stall(port)
+                return port
             except (OSError, ValueError) as error:
                 self._stats.write_error(f"write to {self.url} failed: {error}")
                 self._close_port(port)
                 return None
+            if self._stalled:
+                self._unstall(port)
             self._seq = (self._seq + 1) % 0x10000
             self._last = frame
             now_ns = self._clock_ns()
@@ -229,8 +258,29 @@ class SerialLink:
             self._stats.sent(len(wire), halt=frame.halt_all)
         return port
 
+    def _stall(self, port: Any) -> None:
+        """The port is open but its write timed out: nothing takes the bytes."""
+        if not self._stalled:
+            self._stalled = True
+            self._write_timeout_s = getattr(port, "write_timeout", None)
+            _set_write_timeout(port, STALLED_WRITE_TIMEOUT_S)
+        self._stats.write_stalled(
+            f"write to {self.url} timed out: the receiver is not taking bytes"
+        )
+
+    def _unstall(self, port: Any) -> None:
+        self._stalled = False
+        _set_write_timeout(port, self._write_timeout_s)
+
     @staticmethod
     def _close_port(port: Any) -> None:
-        # A port that is already gone has nothing left to release.
-        with contextlib.suppress(OSError, ValueError):
-            port.close()
+        # A port that is already gone (or was never opened) has nothing left to release.
+        if port is not None:
+            with contextlib.suppress(OSError, ValueError):
+                port.close()
+
+
+def _set_write_timeout(port: Any, timeout_s: float | None) -> None:
+    # pyserial reconfigures the port; a port without the setting (a test double) keeps its own.
+    with contextlib.suppress(AttributeError, ValueError, OSError):
+        port.write_timeout = timeout_s

@@ -21,6 +21,7 @@ class RadioStats:
 
     port: str
     link_up: bool
+    """The port is open and the last write went out (a stalled receiver is not up)."""
     frames_sent: int
     bytes_sent: int
     halt_frames_sent: int
@@ -33,6 +34,10 @@ class RadioStats:
     """Plans that could not be put in a frame (a planner bug); the link carried on."""
     reconnects: int
     last_error: str | None
+    """Why the link is not up, or the last bad plan; cleared once bytes reach the wire again."""
+    stalled: bool = False
+    """Writes time out: the port is open but nothing takes the bytes (a stuck receiver)."""
+    write_timeouts: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -57,6 +62,9 @@ class StatsRecorder:
         self._recent: deque[tuple[int, int]] = deque()
         self._first_send_ns: int | None = None
         self._link_up = False
+        self._stalled = False
+        self._wire_error = False  # last_error says why the wire failed (cleared on recovery)
+        self._timeouts = 0
         self._frames = self._bytes = self._halts = 0
         self._dropped = self._write_errors = self._reconnects = self._bad_plans = 0
         self._last_error: str | None = None
@@ -66,6 +74,9 @@ class StatsRecorder:
         with self._lock:
             self._frames += 1
             self._bytes += n_bytes
+            self._stalled = False
+            if self._wire_error:
+                self._last_error, self._wire_error = None, False
             self._halts += int(halt)
             self._recent.append((now_ns, n_bytes))
             if self._first_send_ns is None:
@@ -79,13 +90,20 @@ class StatsRecorder:
     def write_error(self, message: str) -> None:
         with self._lock:
             self._write_errors += 1
-            self._last_error = message
+            self._last_error, self._wire_error = message, True
             self._link_up = False
+
+    def write_stalled(self, message: str) -> None:
+        """A write timed out with the port still open: down until a write goes out again."""
+        with self._lock:
+            self._timeouts += 1
+            self._stalled = True
+            self._last_error, self._wire_error = message, True
 
     def bad_plan(self, message: str) -> None:
         with self._lock:
             self._bad_plans += 1
-            self._last_error = message
+            self._last_error, self._wire_error = message, False
 
     def link_up(self, *, reconnect: bool) -> None:
         with self._lock:
@@ -95,7 +113,7 @@ class StatsRecorder:
     def link_down(self, message: str) -> None:
         with self._lock:
             self._link_up = False
-            self._last_error = message
+            self._last_error, self._wire_error = message, True
 
     def snapshot(self) -> RadioStats:
         now_ns = self._clock_ns()
@@ -108,7 +126,7 @@ class StatsRecorder:
             span_s = span_ns / 1e9
             return RadioStats(
                 port=self._port,
-                link_up=self._link_up,
+                link_up=self._link_up and not self._stalled,
                 frames_sent=self._frames,
                 bytes_sent=self._bytes,
                 halt_frames_sent=self._halts,
@@ -119,6 +137,8 @@ class StatsRecorder:
                 bad_plans=self._bad_plans,
                 reconnects=self._reconnects,
                 last_error=self._last_error,
+                stalled=self._stalled,
+                write_timeouts=self._timeouts,
             )
 
     def _trim(self, now_ns: int) -> None:

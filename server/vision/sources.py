@@ -81,7 +81,9 @@ def _bounded_image_file(path: Path) -> tuple[bytes | None, str | None]:
     if size is None:
         return None, f"cannot decode {path.name} as an image"
     if size[0] < 0 or size[0] * size[1] > MAX_IMAGE_PIXELS:
-        claims = f"{size[0]}x{size[1]}" if size[0] > 0 else f"over {2 * Image.MAX_IMAGE_PIXELS}"
+        claims = (
+            f"{size[0]}x{size[1]}" if size[0] > 0 else f"over {2 * (Image.MAX_IMAGE_PIXELS or 0)}"
+        )
         return None, (
             f"{path.name} is {claims} pixels; vision reads at most {MAX_IMAGE_PIXELS} "
             f"({MAX_IMAGE_SIDE}x{MAX_IMAGE_SIDE})"

@@ -15,7 +15,9 @@ from server.radio.frame import FrameDecoder, RadioFrame
 class PtyEnd:
     """Opens a pty pair; records every byte written to the slave, with its arrival time."""
 
-    def __init__(self) -> None:
+    def __init__(self, *, reading: bool = True) -> None:
+        """``reading=False``: nobody reads the master until ``start_reading`` (a stuck receiver,
+        whose kernel buffer of about 16 KB fills and then takes no more bytes)."""
         self.master_fd, self.slave_fd = os.openpty()
         tty.setraw(self.slave_fd)
         self.slave_path = os.ttyname(self.slave_fd)
@@ -26,6 +28,10 @@ class PtyEnd:
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._read, daemon=True)
+        if reading:
+            self._thread.start()
+
+    def start_reading(self) -> None:
         self._thread.start()
 
     def _read(self) -> None:
@@ -50,7 +56,8 @@ class PtyEnd:
 
     def close(self) -> None:
         self._stop.set()
-        self._thread.join(1.0)
+        if self._thread.is_alive():
+            self._thread.join(1.0)
         for fd in (self.master_fd, self.slave_fd):
             with contextlib.suppress(OSError):
                 os.close(fd)
