@@ -3,12 +3,17 @@
 Everything is checked and opened before the server starts, so bad input ends with one clear
 line; the dashboard link with the token is printed once the port is bound. SIGTERM halts the
 robots at once (before uvicorn's graceful shutdown), closes the stream's clients with 1012 and
-finishes the recording.
+finishes the recording; then the process ends without the interpreter's teardown, so the
+"stopped in" figure it prints is the whole shutdown.
 """
 
 from __future__ import annotations
 
 import argparse
+import asyncio
+import contextlib
+import logging
+import os
 import signal
 import socket
 import sys
@@ -16,6 +21,7 @@ import threading
 import time
 from pathlib import Path
 from types import FrameType
+from typing import NoReturn
 
 import uvicorn
 
@@ -69,12 +75,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 class _Server(uvicorn.Server):
-    """uvicorn's server, halting the robots the moment a stop signal arrives."""
+    """uvicorn's server, halting the robots the moment a stop signal arrives, and starting its
+    shutdown at once (uvicorn itself looks for a stop request every 100 ms)."""
 
     def __init__(self, config: uvicorn.Config, console: Console) -> None:
         super().__init__(config)
         self.console = console
         self.exit_ns: int | None = None
+        self._wake: asyncio.Event | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
 
     def handle_exit(self, sig: int, frame: FrameType | None) -> None:
         if self.exit_ns is None:
@@ -84,6 +93,16 @@ class _Server(uvicorn.Server):
                 target=self.console.loop.halt_now, args=("shutdown",), daemon=True
             ).start()
         super().handle_exit(sig, frame)
+        if self._loop is not None and self._wake is not None:
+            self._loop.call_soon_threadsafe(self._wake.set)
+
+    async def main_loop(self) -> None:
+        self._loop, self._wake = asyncio.get_running_loop(), asyncio.Event()
+        counter = 0
+        while not await self.on_tick(counter):  # on_tick keeps uvicorn's own housekeeping
+            counter = (counter + 1) % 864_000
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(self._wake.wait(), 0.1)
 
 
 def _bind(settings: ConsoleSettings) -> socket.socket:
@@ -158,7 +177,21 @@ def run(args: argparse.Namespace) -> int:
         signal.signal(signal.SIGTERM, previous)
         sock.close()
         console.close()  # idempotent: the lifespan normally did it already
-    if server.exit_ns is not None:
+    if server.exit_ns is not None:  # stopped by a signal: the whole teardown is in the figure
         took_ms = (time.monotonic_ns() - server.exit_ns) / 1e6
         print(f"maps-console: stopped in {took_ms:.0f} ms (robots halted)", file=sys.stderr)
+        _end_process()
     return 0
+
+
+def _end_process() -> NoReturn:
+    """End a process stopped by a signal without the interpreter's own teardown.
+
+    Everything is done by now: the robots are halted, the clients closed, the recording finished
+    and its file closed. What is left is freeing numba's compiled kernels, OpenCV and viser,
+    which takes over a second on a busy machine (docs/reliability.md): nothing a user needs.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    logging.shutdown()
+    os._exit(0)
