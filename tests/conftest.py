@@ -7,7 +7,7 @@ from collections.abc import Generator
 
 import pytest
 
-from tests.faults.battery import FaultRecorder, FaultTable
+from tests.faults.battery import FaultRecorder, FaultTable, function_id
 
 TABLE = pytest.StashKey[FaultTable]()
 
@@ -26,8 +26,10 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     table = config.stash[TABLE]
     for item in items:
         if item.get_closest_marker("faults") is not None:
-            doc = getattr(getattr(item, "function", None), "__doc__", None) or item.name
-            table.defaults[item.nodeid] = " ".join(doc.split("\n\n")[0].split())
+            doc = getattr(getattr(item, "function", None), "__doc__", None)
+            name = item.name.split("[")[0].removeprefix("test_").replace("_", " ")
+            case = " ".join(doc.split("\n\n")[0].split()) if doc else name
+            table.cases.setdefault(function_id(item.nodeid), case)
 
 
 @pytest.hookimpl(wrapper=True)
@@ -36,9 +38,10 @@ def pytest_runtest_makereport(
 ) -> Generator[None, pytest.TestReport, pytest.TestReport]:
     report = yield
     table = item.config.stash[TABLE]
-    first = report.when == "call" or item.nodeid not in table.outcomes
-    if item.nodeid in table.defaults and (report.when == "call" or report.failed) and first:
-        table.outcomes[item.nodeid] = "FAILED" if report.failed else report.outcome
+    test = function_id(item.nodeid)
+    # One outcome per test: its call, or the setup that failed or skipped it.
+    if test in table.cases and (report.when == "call" or report.outcome != "passed"):
+        table.outcomes.setdefault(test, []).append(report.outcome)
     return report
 
 

@@ -25,6 +25,7 @@ def _values(client: TestClient) -> dict[str, float]:
     return {p["name"]: p["value"] for p in client.get("/api/params").json()["params"]}
 
 
+@pytest.mark.faults
 @pytest.mark.parametrize(("method", "path", "body"), CHANGING_ROUTES)
 @pytest.mark.parametrize("header", [None, "Bearer wrong-token-xyz", "Basic dGVzdA=="])
 def test_changing_the_match_needs_the_token(
@@ -98,6 +99,7 @@ def test_a_valid_update_applies_and_reset_restores_defaults(
         ("[1, 2]", "body"),
     ],
 )
+@pytest.mark.faults
 def test_a_bad_update_is_refused_naming_the_field_and_changes_nothing(
     client: TestClient, auth: dict[str, str], body: str, field: str
 ) -> None:

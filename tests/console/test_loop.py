@@ -95,6 +95,7 @@ def test_ten_simulated_seconds_robots_go_where_the_plan_says() -> None:
     assert np.mean(moved) > 0.08  # about 0.3 m/s or more on average
 
 
+@pytest.mark.faults
 def test_stale_vision_halts_until_five_fresh_frames() -> None:
     stall = dict.fromkeys(range(60, 90), "stall")  # half a second without frames
     sim = FlakySource(stall)
@@ -126,6 +127,7 @@ def test_stale_vision_halts_until_five_fresh_frames() -> None:
         ("not an image", "image array"),
     ],
 )
+@pytest.mark.faults
 def test_a_bad_frame_is_reported_and_the_loop_goes_on(fault: object, message: str) -> None:
     sim = FlakySource({40: fault})
     loop, clock = _loop(sim)
@@ -156,6 +158,7 @@ def test_requests_apply_on_the_next_tick() -> None:
         failing.result()
 
 
+@pytest.mark.faults
 def test_a_lost_radio_does_not_stop_the_loop(tmp_path: object) -> None:
     sim = SimSource()
     radio = SerialLink("/dev/no-such-radio", min_backoff_s=0.01, max_backoff_s=0.05)

@@ -88,6 +88,7 @@ def test_the_stream_delivers_30_frames_a_second_of_a_match_in_play(
     assert len(worlds) > len(bodies) / 2  # robots move
 
 
+@pytest.mark.faults
 def test_a_foreign_origin_is_refused(served: tuple[ServeProcess, Path]) -> None:
     server, _ = served
     for origin in ("http://evil.example", f"http://evil.example:{server.port}", "null"):
@@ -99,6 +100,7 @@ def test_a_foreign_origin_is_refused(served: tuple[ServeProcess, Path]) -> None:
         assert "hello" in str(ws.recv(timeout=5))
 
 
+@pytest.mark.faults
 @pytest.mark.parametrize("silent", [3, 20])
 def test_clients_that_never_read_cost_a_healthy_client_little(
     served: tuple[ServeProcess, Path], silent: int
@@ -122,6 +124,7 @@ def test_clients_that_never_read_cost_a_healthy_client_little(
     assert growth < 10 * 1024 * 1024, f"memory grew {growth / 2**20:.1f} MiB"
 
 
+@pytest.mark.faults
 def test_a_killed_process_loses_at_most_about_a_second(served: tuple[ServeProcess, Path]) -> None:
     server, folder = served
     time.sleep(2.5)

@@ -16,7 +16,7 @@ from websockets.sync.client import connect
 from tests.console.servers import ServeProcess
 from tests.radio.ptys import PtyEnd
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.faults]
 
 
 def test_sigterm_halts_closes_clients_with_1012_and_finishes_the_recording(

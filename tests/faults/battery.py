@@ -21,42 +21,52 @@ class Row:
     case: str
     tried: int
     lost: str
-    bound: str
-    test: str
-    outcome: str = "passed"
+    promise: str
 
 
 @dataclass
 class FaultTable:
-    rows: list[Row] = field(default_factory=list)
-    outcomes: dict[str, str] = field(default_factory=dict)
-    defaults: dict[str, str] = field(default_factory=dict)
+    """Rows by test function (parametrised cases are one row), in collection order."""
 
-    def add(self, test: str, case: str, tried: int, lost: str, bound: str) -> None:
-        self.rows.append(Row(case, tried, lost, bound, test))
+    cases: dict[str, str] = field(default_factory=dict)
+    """test function id -> what it tries (its docstring's first paragraph, or its name)."""
+    rows: dict[str, list[Row]] = field(default_factory=dict)
+    outcomes: dict[str, list[str]] = field(default_factory=dict)
+
+    def add(self, test: str, row: Row) -> None:
+        self.rows.setdefault(test, []).append(row)
 
     def lines(self) -> list[str]:
-        rows = list(self.rows)
-        recorded = {r.test for r in rows}
-        for test, case in self.defaults.items():
-            if test not in recorded and test in self.outcomes:
-                rows.append(Row(case, 1, "nothing", "nothing", test))
-        for row in rows:
-            row.outcome = self.outcomes.get(row.test, "not run")
-        header = ("fault", "tried", "lost", "bound", "result")
-        body = [(r.case, str(r.tried), r.lost, r.bound, r.outcome) for r in rows]
+        body = []
+        for test, case in self.cases.items():
+            outcomes = self.outcomes.get(test)
+            if not outcomes:
+                continue
+            result = "FAILED" if "failed" in outcomes else "passed"
+            if set(outcomes) == {"skipped"}:
+                result = "skipped"
+            rows = self.rows.get(test) or [Row(case, len(outcomes), "nothing", "nothing lost")]
+            body += [(r.case, str(r.tried), r.lost, r.promise, result) for r in rows]
+        header = ("fault", "tried", "lost", "promise", "result")
         widths = [max(len(x[i]) for x in [header, *body]) for i in range(len(header))]
         fmt = " | ".join(f"{{:{'>' if i == 1 else '<'}{w}}}" for i, w in enumerate(widths))
         rule = "-+-".join("-" * w for w in widths)
-        title = f"fault battery ({'full' if FULL else 'short'} counts)"
+        title = f"fault battery ({'full' if FULL else 'short'} counts: {len(body)} rows)"
         return [title, fmt.format(*header), rule, *(fmt.format(*r) for r in body)]
+
+
+def function_id(nodeid: str) -> str:
+    """A test function's id, without its parameters."""
+    return nodeid.split("[", 1)[0]
 
 
 class FaultRecorder:
     """What a test gets from the ``faults`` fixture: ``faults.row(...)`` adds one table row."""
 
-    def __init__(self, table: FaultTable, test: str) -> None:
-        self._table, self._test = table, test
+    def __init__(self, table: FaultTable, nodeid: str) -> None:
+        self._table, self._test = table, function_id(nodeid)
 
-    def row(self, case: str, tried: int, lost: str = "nothing", bound: str = "nothing") -> None:
-        self._table.add(self._test, case, tried, lost, bound)
+    def row(
+        self, case: str, tried: int, lost: str = "nothing", promise: str = "nothing lost"
+    ) -> None:
+        self._table.add(self._test, Row(case, tried, lost, promise))

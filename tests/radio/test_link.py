@@ -15,6 +15,7 @@ from server.radio.interface import RadioLink
 from server.radio.link import SerialLink, wire_time_ns
 from server.radio.pipe import PipeLink
 from server.world import Ball, Command, HomeRobot, Mode, Opponent, Plan, RobotPlan, Role, WorldState
+from tests.faults.battery import FaultRecorder
 from tests.radio.ptys import PtyEnd
 
 ROLES = (Role.GOALIE, Role.DEFENDER, Role.LEFT_WING, Role.RIGHT_WING, Role.CENTRE)
@@ -58,7 +59,11 @@ def wait_for(predicate: object, timeout_s: float) -> bool:
     return False
 
 
-def test_sixty_hz_into_9600_baud_sends_the_newest_plan_without_backlog() -> None:
+@pytest.mark.faults
+def test_sixty_hz_into_9600_baud_sends_the_newest_plan_without_backlog(
+    faults: FaultRecorder,
+) -> None:
+    """The 9600-baud budget: 60 Hz plans into a link that carries under 10 frames a second."""
     pty = PtyEnd()
     link = SerialLink(pty.slave_path, baud=9600)
     try:
@@ -90,6 +95,12 @@ def test_sixty_hz_into_9600_baud_sends_the_newest_plan_without_backlog() -> None
     assert 7.5 < stats.frames_per_s <= 10.0
     assert stats.link_up
     assert stats.write_errors == 0
+    faults.row(
+        "9600-baud budget: 60 Hz plans for 3 s into a real pty",
+        offered,
+        f"stale plans replaced, never queued (oldest on arrival {max(latencies_s) * 1e3:.0f} ms)",
+        "< 350 ms old",
+    )
 
 
 def _t_ns_of(frame: RadioFrame, arrival_ns: int) -> int:
@@ -99,7 +110,9 @@ def _t_ns_of(frame: RadioFrame, arrival_ns: int) -> int:
     return t_ms * 1_000_000
 
 
+@pytest.mark.faults
 def test_port_vanishing_and_returning_is_survived(tmp_path: Path) -> None:
+    """The radio's port vanishes and returns: reopened, HALT_ALL first."""
     path = tmp_path / "radio0"
     first = PtyEnd()
     os.symlink(first.slave_path, path)
@@ -183,6 +196,7 @@ def test_halt_and_close_send_halt_all_over_a_socket_url() -> None:
     assert [f.seq for f in frames] == list(range(6))
 
 
+@pytest.mark.faults
 def test_an_unopenable_port_keeps_the_loop_running() -> None:
     link = SerialLink("/nonexistent/radio-device", baud=9600, max_backoff_s=0.05)
     try:

@@ -18,6 +18,8 @@ from server.radio.pipe import impair
 from server.world import Command
 from tests.radio.golden_frames import GOLDEN_DIR, MATCH_5V5
 
+pytestmark = pytest.mark.faults
+
 
 def _random_frame(rng: np.random.Generator, seq: int) -> RadioFrame:
     n = int(rng.integers(0, 6))

@@ -53,6 +53,7 @@ def test_a_finished_recording_is_summarised_from_its_index(finished: Path) -> No
     assert rec.metadata["match"]["source"] == "sim"
 
 
+@pytest.mark.faults
 def test_a_cut_recording_is_read_up_to_the_cut_and_recovered_whole(
     finished: Path, tmp_path: Path
 ) -> None:
