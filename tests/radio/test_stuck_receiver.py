@@ -16,11 +16,16 @@ from tests.radio.test_link import offer, wait_for
 pytestmark = [pytest.mark.slow, pytest.mark.faults]
 
 
-def _fill_until_stalled(link: SerialLink, timeout_s: float = 8.0) -> bool:
+def _fill_until_stuck(link: SerialLink, timeout_s: float = 10.0) -> bool:
+    """Offer plans until no frame has gone out for 1.5 s (longer than the 1 s write timeout)."""
     end = time.monotonic() + timeout_s
+    sent, since = -1, time.monotonic()
     while time.monotonic() < end:
-        offer(link, 0.2, rate_hz=400)
-        if link.stats().stalled:
+        offer(link, 0.1, rate_hz=400)
+        now_sent = link.stats().frames_sent
+        if now_sent != sent:
+            sent, since = now_sent, time.monotonic()
+        elif time.monotonic() - since > 1.5:
             return True
     return False
 
@@ -33,7 +38,7 @@ def test_a_stuck_receiver_is_reported_down_then_recovers_with_halt_first(
     link = SerialLink(pty.slave_path, baud=115200)
     try:
         assert link.wait_up(2.0)
-        assert _fill_until_stalled(link), link.stats()
+        assert _fill_until_stuck(link), link.stats()
         stuck = link.stats()
         offer(link, 0.3)
         still = link.stats()
@@ -48,9 +53,9 @@ def test_a_stuck_receiver_is_reported_down_then_recovers_with_halt_first(
         link.close()
         pty.close()
     assert not stuck.link_up
+    assert "timed out: the receiver is not taking bytes" in (stuck.last_error or "")
     assert stuck.stalled
     assert stuck.write_timeouts >= 1
-    assert "timed out: the receiver is not taking bytes" in (stuck.last_error or "")
     assert not still.link_up  # retries while stuck do not make it look up
     assert still.frames_sent == stuck.frames_sent or still.frames_sent - stuck.frames_sent < 3
     assert back.link_up and not back.stalled
@@ -67,7 +72,7 @@ def test_closing_a_link_whose_receiver_is_stuck_does_not_wait_out_the_write_time
     link = SerialLink(pty.slave_path, baud=115200)
     try:
         assert link.wait_up(2.0)
-        assert _fill_until_stalled(link)
+        assert _fill_until_stuck(link)
         link.close(timeout_s=0.3)
         finished = not link._thread.is_alive()
     finally:
