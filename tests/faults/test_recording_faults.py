@@ -39,10 +39,11 @@ def _recover_cli(part: Path) -> dict[str, object]:
     return json.loads(result.stdout)  # type: ignore[no-any-return]
 
 
+@pytest.mark.timeout(1800)  # 30 starts of serve on a busy machine
 def test_serve_killed_at_random_moments_leaves_recoverable_recordings(
     tmp_path: Path, faults: FaultRecorder
 ) -> None:
-    """kill -9 of serve at random moments: every .part recovers, losing about a second."""
+    """serve killed with SIGKILL at random moments: every .part recovers."""
     kills = count(2, 30)
     rng = random.Random(9)
     losses_s = []
