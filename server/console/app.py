@@ -18,7 +18,7 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from server import __version__
 from server.console.guards import CALIBRATION_BODY_BYTES, TokenFirst, trusted_hosts
-from server.console.routes import api, calibration, dashboard, live, match, pages
+from server.console.routes import ROUTERS, calibration
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
@@ -67,10 +67,10 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
     app.add_middleware(
         TrustedHostMiddleware, allowed_hosts=trusted_hosts(settings.host, settings.allowed_hosts)
     )
-    for router in (api.router, dashboard.router, match.router, live.router, pages.router):
-        app.include_router(router)
     calibration_bytes = max(settings.max_body_bytes, CALIBRATION_BODY_BYTES)
-    app.include_router(calibration.router, max_body_size=calibration_bytes)
+    for router in ROUTERS:
+        large = router is calibration.router  # the page posts sampled colours and whole files
+        app.include_router(router, max_body_size=calibration_bytes if large else None)
     return app
 
 
