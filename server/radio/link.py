@@ -9,6 +9,7 @@ one has gone, carrying the newest plan (DESIGN.md §5: stale frames are dropped,
 from __future__ import annotations
 
 import contextlib
+import select
 import threading
 import time
 from collections.abc import Callable
@@ -209,6 +210,8 @@ class SerialLink:
             self._cond.wait_for(lambda: self._closing, timeout=STALL_RETRY_S)
             closing = self._closing
             self._halt_pending = False  # these halts are it
+        if not closing and not _writable(port):
+            return port  # still full: do not spin in pyserial's write until its timeout
         # A leading 0x00 ends the half frame the timed-out write left at the receiver.
         port = self._write(port, self._halts(), lead=b"\x00")
         if closing:
@@ -263,7 +266,7 @@ class SerialLink:
         if not self._stalled:
             self._stalled = True
             self._write_timeout_s = getattr(port, "write_timeout", None)
-            _set_write_timeout(port, STALLED_WRITE_TIMEOUT_S)
+        _set_write_timeout(port, STALLED_WRITE_TIMEOUT_S)
         self._stats.write_stalled(
             f"write to {self.url} timed out: the receiver is not taking bytes"
         )
@@ -278,6 +281,15 @@ class SerialLink:
         if port is not None:
             with contextlib.suppress(OSError, ValueError):
                 port.close()
+
+
+def _writable(port: Any) -> bool:
+    """Whether the port's buffer takes bytes now (ports without a file descriptor: assume so)."""
+    try:
+        fd = port.fileno()
+    except (AttributeError, OSError, ValueError):
+        return True
+    return bool(select.select([], [fd], [], 0)[1])
 
 
 def _set_write_timeout(port: Any, timeout_s: float | None) -> None:
