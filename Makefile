@@ -46,8 +46,8 @@ browser:
 	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check server benchmarks tests
-	$(VENV)/bin/ruff format --check server benchmarks tests
+	$(VENV)/bin/ruff check server tests
+	$(VENV)/bin/ruff format --check server tests
 
 typecheck: $(STAMP) $(WEB_STAMP) types
 	$(VENV)/bin/mypy
@@ -63,7 +63,7 @@ bench: $(STAMP)
 
 ## Regenerate docs/experiments.md (the paper's Tables 1 and 2)
 experiment: $(STAMP)
-	$(PY) -m benchmarks.experiment
+	$(PY) -m server.benchmarks.experiment
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache $(WEB)/node_modules $(WEB)/dist

@@ -14,7 +14,7 @@ from typing import NoReturn, Protocol, cast
 
 from server import __version__
 from server.errors import UserError
-from server.textfiles import clipped
+from server.textfile import clipped
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
+from server.errors import UserError
 from server.field import FieldSpec
 from server.maps.params import ParamError, Params
-from server.textfiles import parse_json, shown
+from server.textfile import parse_json, read_text_file, shown
 from server.world import MAX_PER_SIDE, Ball, HomeRobot, Opponent, Plan, Role, WorldState
 
 FIELD_KEYS = ("length_m", "width_m", "goal_width_m", "goal_depth_m", "nx", "ny")
@@ -37,9 +39,8 @@ def _object(value: object, where: str, allowed: tuple[str, ...]) -> Mapping[str,
         raise SnapshotError(f"{where}: expected an object, got {shown(value)}")
     unknown = sorted(set(value) - set(allowed))
     if unknown:
-        raise SnapshotError(
-            f"{where}: unknown key {shown(unknown[0])} (allowed: {', '.join(allowed)})"
-        )
+        allowed_keys = ", ".join(allowed)
+        raise SnapshotError(f"{where}: unknown key {shown(unknown[0])} (allowed: {allowed_keys})")
     return value
 
 
@@ -49,11 +50,24 @@ def _required(obj: Mapping[str, Any], key: str, where: str) -> Any:
     return obj[key]
 
 
+def load_initial(path: str | Path) -> WorldState:
+    """The world a tracker starts from (``--initial FILE.json``): a snapshot with home robots
+    (their ids and roles); UserError naming the file and the problem."""
+    text = read_text_file(path, "initial")
+    try:
+        world, _ = parse_world(text)
+    except SnapshotError as error:
+        raise UserError(f"initial {path}: {error}") from None
+    if not world.home:
+        raise UserError(f"initial {path}: no home robots to track")
+    return world
+
+
 def parse_world(text: str) -> tuple[WorldState, Params]:
     """A world snapshot and its parameter overrides from JSON text."""
     try:
         data = parse_json(text, parse_constant=_reject_constant)
-    except ValueError as error:
+    except ValueError as error:  # malformed, or nested deeper than Python's recursion limit
         raise SnapshotError(str(error)) from None
     return world_from_dict(data)
 

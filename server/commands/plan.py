@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 
 from server.errors import UserError
 from server.maps.planner import plan_step
 from server.snapshot import SnapshotError, parse_world, plan_to_dict
-from server.textfiles import MAX_TEXT_FILE_BYTES, TextFileError, read_text_file
+from server.textfile import read_text_file
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,17 +21,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="accepted for symmetry: output is JSON")
 
 
-def _read(path: str) -> str:
-    if path == "-":
-        return sys.stdin.read(MAX_TEXT_FILE_BYTES + 1)
-    try:
-        return read_text_file(path)
-    except TextFileError as error:
-        raise UserError(f"{path}: {error}") from None
-
-
 def run(args: argparse.Namespace) -> int:
-    text = _read(args.world)
+    text = read_text_file(args.world)
     try:
         world, params = parse_world(text)
     except SnapshotError as error:

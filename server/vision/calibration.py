@@ -20,7 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from server.errors import UserError
-from server.textfiles import parse_json, read_text_file
+from server.textfile import parse_json, read_text_file
 from server.vision.markers import MarkerSpec
 from server.vision.profile import ColourProfile, default_profile
 
@@ -210,8 +210,12 @@ class Calibration:
 def load_calibration(path: str | Path) -> Calibration:
     """Read a calibration file; any problem is one CalibrationError naming the file."""
     try:
-        data = parse_json(read_text_file(path))
-    except ValueError as error:  # TextFileError, malformed or too deeply nested JSON
+        text = read_text_file(path, "calibration")
+    except UserError as error:
+        raise CalibrationError(str(error)) from None
+    try:
+        data = parse_json(text)
+    except ValueError as error:  # malformed, or nested deeper than Python's recursion limit
         raise CalibrationError(f"calibration {path}: {error}") from None
     try:
         return Calibration.from_json(data)

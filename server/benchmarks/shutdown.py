@@ -21,7 +21,7 @@ from pathlib import Path
 
 from websockets.sync.client import connect
 
-from benchmarks.harness import Case
+from server.benchmarks.harness import Case
 
 TARGET_MS = 500.0
 _BARE = """
