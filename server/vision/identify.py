@@ -53,6 +53,9 @@ class Sighting:
     """Heading of a home robot; NaN when its heading marker was not found (or for others)."""
     area_ratio: float = 1.0
     """Blob area over the nominal marker (or ball) area: near 1 for a clear view."""
+    robot_id: int = -1
+    """The id the source read off the robot (a league vision packet's robot_id); -1 when, as
+    with our own markers, identity is kept by tracking alone."""
 
 
 @dataclass(frozen=True, slots=True)

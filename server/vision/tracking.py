@@ -5,7 +5,9 @@ the closest last known location, here predicted forward at constant velocity by 
 (one per object, white-noise acceleration). A sighting implying an impossible speed from the
 object's last seen position is rejected; objects unseen for longer than ``keep_*_ns`` leave the
 world (home robots are re-acquired by their last known location); duplicate and out-of-order
-frames are ignored, and a jump in time resets the tracks.
+frames are ignored, and a jump in time resets the tracks. Sightings that carry an id (league
+vision reads the robots' patterns) keep that id instead: they match their own track, never a
+neighbour's, and a new id starts a new track (its role comes later, from ``set_roles``).
 """
 
 from __future__ import annotations
@@ -207,6 +209,9 @@ class Tracker:
         ]
 
     def _update_home(self, t_ns: int, sightings: Sequence[Sighting]) -> None:
+        if any(s.robot_id >= 0 for s in sightings):
+            self._update_home_by_id(t_ns, sightings)
+            return
         p = self.params
         live = [t for t in self._home if self._live(t, t_ns, p.keep_robot_ns)]
         matched, rest = _associate(live, sightings, t_ns, p.max_robot_speed_mps, p.gate_margin_m)
@@ -234,6 +239,32 @@ class Tracker:
                 if math.isnan(s.theta_rad):
                     fresh.theta = track.theta
                 self._home[self._home.index(track)] = fresh
+
+    def _update_home_by_id(self, t_ns: int, sightings: Sequence[Sighting]) -> None:
+        """The source names each robot: one track per id, re-acquired wherever it reappears."""
+        self._assigned = True
+        p = self.params
+        by_id = {track.id: track for track in self._home}
+        for s in sightings:
+            if s.robot_id < 0:
+                continue
+            track = by_id.get(s.robot_id)
+            if track is not None and self._live(track, t_ns, p.keep_robot_ns):
+                track.correct(s, t_ns, p.measurement_sigma_m)
+                continue
+            role = Role.CENTRE if track is None or track.role is None else track.role
+            fresh = _Track(s, t_ns, s.robot_id, role)
+            if track is None:
+                self._home.append(fresh)
+            else:
+                self._home[self._home.index(track)] = fresh
+            by_id[s.robot_id] = fresh
+
+    def set_roles(self, roles: dict[int, Role]) -> None:
+        """Give tracked robots new roles (a referee's goalkeeper, a team that grew)."""
+        for track in self._home:
+            if track.id in roles:
+                track.role = roles[track.id]
 
     def _first_assignment(self, t_ns: int, sightings: Sequence[Sighting]) -> None:
         """Without a start file: ids by x from the home goal, roles in the order of Role."""
