@@ -1,0 +1,141 @@
+"""SSL logs as frames by time, the shape the replay view reads recordings in, and recordings
+exported as SSL logs.
+
+``LogReplay.frame_at(t_ns)`` is the world at log time ``t_ns`` with no pass over the log before
+it: the vision records of the last ``WARMUP_NS`` go through a fresh ``LeagueVision`` (with the
+newest geometry before them) and the newest referee message gives the gate and the sides. Each
+look-up touches a few hundred records found by the index, so seeking anywhere costs the same.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+from mcap.reader import make_reader
+
+from server.console import topics
+from server.field import FieldSpec
+from server.league.encode import detection_packet, geometry_packet
+from server.league.log import MessageType, SslLog, SslLogWriter
+from server.league.referee import RefereeState, changes, referee_state
+from server.league.view import LeagueView, TeamColour
+from server.league.vision import LeagueVision
+from server.league.wire import PacketError, parse_referee
+from server.snapshot import SnapshotError, world_from_dict
+from server.world import WorldState
+
+WARMUP_NS = 300_000_000
+"""Vision replayed before the asked time, for the tracker to settle (velocities, merging)."""
+
+
+@dataclass(frozen=True, slots=True)
+class LogFrame:
+    t_ns: int
+    world: WorldState
+    referee: RefereeState | None
+
+
+class LogReplay:
+    """One team's view of an SSL log, by time."""
+
+    def __init__(self, log: SslLog, colour: TeamColour = TeamColour.YELLOW) -> None:
+        self.log, self.colour = log, colour
+        self._vision = log.positions_of((MessageType.SSL_VISION_2014,))
+        self._referee = log.positions_of((MessageType.SSL_REFBOX_2013,))
+        self._vision_ns = log.times_ns[self._vision]
+
+    @property
+    def start_ns(self) -> int | None:
+        return self.log.start_ns
+
+    @property
+    def end_ns(self) -> int | None:
+        return self.log.end_ns
+
+    def frame_times_ns(self) -> npt.NDArray[np.int64]:
+        """The log time of every vision record (one per camera frame)."""
+        return self._vision_ns
+
+    def _last_before(self, positions: npt.NDArray[np.int64], at: int) -> int:
+        k = int(np.searchsorted(positions, at, side="right")) - 1
+        return int(positions[k]) if k >= 0 else -1
+
+    def referee_at(self, t_ns: int) -> RefereeState | None:
+        at = self.log.index_at(t_ns)
+        k = int(np.searchsorted(self._referee, at, side="right")) - 1
+        while k >= 0:  # the newest referee message that decodes
+            try:
+                return referee_state(
+                    parse_referee(self.log.record(int(self._referee[k])).payload), self.colour
+                )
+            except PacketError:
+                k -= 1
+        return None
+
+    def frame_at(self, t_ns: int) -> LogFrame:
+        referee = self.referee_at(t_ns)
+        vision = LeagueVision(self.colour)
+        if referee is not None:
+            vision.set_side(referee.blue_on_positive_half)
+            vision.set_goalie(referee.our_goalie)
+        at = self.log.index_at(t_ns)
+        first = self.log.index_after(t_ns - WARMUP_NS)
+        geometry = self._last_before(self.log.geometry_records, first - 1)
+        if geometry >= 0:
+            vision.feed(self.log.record(geometry).payload, self.log.record(geometry).t_ns)
+        lo = int(np.searchsorted(self._vision, first, side="left"))
+        hi = int(np.searchsorted(self._vision, at, side="right"))
+        for k in range(lo, hi):
+            record = self.log.record(int(self._vision[k]))
+            vision.feed(record.payload, record.t_ns)
+            vision.step()
+        return LogFrame(t_ns, vision.world(), referee)
+
+    def referee_events(self) -> Iterator[tuple[int, str, str]]:
+        """(t_ns, kind, detail) for every referee change in the log, in order."""
+        old: RefereeState | None = None
+        for position in self._referee:
+            record = self.log.record(int(position))
+            try:
+                new = referee_state(parse_referee(record.payload), self.colour)
+            except PacketError:
+                continue
+            for kind, detail in changes(old, new):
+                yield record.t_ns, kind, detail
+            old = new
+
+
+def export_recording(
+    recording: Path, out: Path, colour: TeamColour = TeamColour.YELLOW
+) -> tuple[int, int]:
+    """A recording's ``/world`` frames as an SSL log of vision packets (geometry first and
+    whenever the field changes); (frames written, frames skipped as unreadable)."""
+    view = LeagueView(colour)
+    written = skipped = 0
+    field: FieldSpec | None = None
+    with recording.open("rb") as stream, SslLogWriter(out) as writer:
+        reader = make_reader(stream)
+        for _, _, message in reader.iter_messages(topics=[topics.WORLD]):
+            try:
+                data = json.loads(message.data)
+                world, _ = world_from_dict(
+                    {k: data[k] for k in ("field", "ball", "home", "opponents") if k in data}
+                )
+            except (ValueError, SnapshotError, TypeError):
+                skipped += 1
+                continue
+            t_s = message.log_time / 1e9
+            if world.field != field:
+                field = world.field
+                writer.write(message.log_time, MessageType.SSL_VISION_2014, geometry_packet(field))
+            packet = detection_packet(
+                world, view, frame_number=written, t_capture_s=t_s, t_sent_s=t_s
+            )
+            writer.write(message.log_time, MessageType.SSL_VISION_2014, packet)
+            written += 1
+    return written, skipped
