@@ -12,11 +12,12 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator
 from dataclasses import dataclass
+from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
-from mcap.reader import make_reader
+from mcap.reader import McapReader, make_reader
 
 from server.console import topics
 from server.field import FieldSpec
@@ -29,8 +30,10 @@ from server.league.wire import PacketError, parse_referee
 from server.snapshot import SnapshotError, world_from_dict
 from server.world import WorldState
 
-WARMUP_NS = 300_000_000
+WARMUP_NS = 250_000_000
 """Vision replayed before the asked time, for the tracker to settle (velocities, merging)."""
+STEP_NS = 10_000_000
+"""While warming up, cameras are merged and tracked at most this often (a loop tick would)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -90,10 +93,13 @@ class LogReplay:
             vision.feed(self.log.record(geometry).payload, self.log.record(geometry).t_ns)
         lo = int(np.searchsorted(self._vision, first, side="left"))
         hi = int(np.searchsorted(self._vision, at, side="right"))
+        stepped_ns: int | None = None
         for k in range(lo, hi):
             record = self.log.record(int(self._vision[k]))
             vision.feed(record.payload, record.t_ns)
-            vision.step()
+            if stepped_ns is None or record.t_ns - stepped_ns >= STEP_NS or k == hi - 1:
+                vision.step()
+                stepped_ns = record.t_ns
         return LogFrame(t_ns, vision.world(), referee)
 
     def referee_events(self) -> Iterator[tuple[int, str, str]]:
@@ -114,12 +120,16 @@ def export_recording(
     recording: Path, out: Path, colour: TeamColour = TeamColour.YELLOW
 ) -> tuple[int, int]:
     """A recording's ``/world`` frames as an SSL log of vision packets (geometry first and
-    whenever the field changes); (frames written, frames skipped as unreadable)."""
+    whenever the field changes); (frames written, frames skipped as unreadable).
+
+    Receive times are unix nanoseconds, as league logs have them, from the wall-clock start
+    the recording's metadata keeps; without it, the recording's own log times."""
     view = LeagueView(colour)
     written = skipped = 0
     field: FieldSpec | None = None
     with recording.open("rb") as stream, SslLogWriter(out) as writer:
         reader = make_reader(stream)
+        to_unix_ns = _unix_offset_ns(reader)
         for _, _, message in reader.iter_messages(topics=[topics.WORLD]):
             try:
                 data = json.loads(message.data)
@@ -129,13 +139,26 @@ def export_recording(
             except (ValueError, SnapshotError, TypeError):
                 skipped += 1
                 continue
-            t_s = message.log_time / 1e9
+            t_ns = message.log_time + to_unix_ns
             if world.field != field:
                 field = world.field
-                writer.write(message.log_time, MessageType.SSL_VISION_2014, geometry_packet(field))
+                writer.write(t_ns, MessageType.SSL_VISION_2014, geometry_packet(field))
             packet = detection_packet(
-                world, view, frame_number=written, t_capture_s=t_s, t_sent_s=t_s
+                world, view, frame_number=written, t_capture_s=t_ns / 1e9, t_sent_s=t_ns / 1e9
             )
-            writer.write(message.log_time, MessageType.SSL_VISION_2014, packet)
+            writer.write(t_ns, MessageType.SSL_VISION_2014, packet)
             written += 1
     return written, skipped
+
+
+def _unix_offset_ns(reader: McapReader) -> int:
+    """unix time - log time, from the recorder's "match" metadata (0 when it has none)."""
+    try:
+        for metadata in reader.iter_metadata():
+            if metadata.name == "match":
+                started = datetime.fromisoformat(metadata.metadata["started_utc"])
+                wall_ns = round(started.timestamp() * 1e9)
+                return wall_ns - int(metadata.metadata["started_monotonic_ns"])
+    except (KeyError, ValueError):
+        pass
+    return 0
