@@ -17,6 +17,8 @@ ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 NUMBA_CACHE_DIR=/tmp/numba-cach
 COPY requirements.lock pyproject.toml README.md LICENSE ./
 RUN pip install --no-cache-dir --disable-pip-version-check -r requirements.lock
 COPY server ./server
+# The league's messages (server/league/proto) compiled, as make does for a checkout.
+RUN python -m grpc_tools.protoc -I . --python_out=. --pyi_out=. server/league/proto/*.proto
 COPY benchmarks ./benchmarks
 COPY web ./web
 # The compiled page and the front-end packages it imports (d3-contour) from the first stage.
