@@ -163,6 +163,10 @@ class SimRobotLink:
     def stats(self) -> RadioStats:
         return self._stats.snapshot()
 
+    def written(self) -> bytes:
+        """Nothing to show: the datagrams are not radio frames (the recorder keeps the plan)."""
+        return b""
+
     def close(self) -> None:
         self.halt()
         self._udp.close()

@@ -20,6 +20,7 @@ import numpy.typing as npt
 from mcap.reader import McapReader, make_reader
 
 from server.console import topics
+from server.console.ticks import LoopEvent
 from server.field import FieldSpec
 from server.league.encode import detection_packet, geometry_packet
 from server.league.log import MessageType, SslLog, SslLogWriter
@@ -101,6 +102,23 @@ class LogReplay:
                 vision.step()
                 stepped_ns = record.t_ns
         return LogFrame(t_ns, vision.world(), referee)
+
+    def frame_after(self, t_ns: int) -> LogFrame | None:
+        """The frame of the first vision record strictly after ``t_ns`` (a step forward)."""
+        k = int(np.searchsorted(self._vision_ns, t_ns, side="right"))
+        return self.frame_at(int(self._vision_ns[k])) if k < len(self._vision_ns) else None
+
+    def frame_before(self, t_ns: int) -> LogFrame | None:
+        """The frame of the last vision record strictly before ``t_ns`` (a step back)."""
+        k = int(np.searchsorted(self._vision_ns, t_ns, side="left")) - 1
+        return self.frame_at(int(self._vision_ns[k])) if k >= 0 else None
+
+    def events(self) -> list[LoopEvent]:
+        """The referee's changes as the loop's events (kind ``referee``), for the timeline."""
+        return [LoopEvent(t_ns, kind, detail) for t_ns, kind, detail in self.referee_events()]
+
+    def close(self) -> None:
+        self.log.close()
 
     def referee_events(self) -> Iterator[tuple[int, str, str]]:
         """(t_ns, kind, detail) for every referee change in the log, in order."""

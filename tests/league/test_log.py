@@ -94,6 +94,12 @@ def test_replay_gives_the_world_at_a_time(tmp_path: Path) -> None:
             "FORCE_START: play (NORMAL_FIRST_HALF)",
         ]
         assert events[1][0] == T0_NS + 60 * FRAME_NS
+        assert [e.t_ns for e in replay.events()] == [t for t, _, _ in events]
+        after = replay.frame_after(T0_NS + 90 * FRAME_NS)
+        before = replay.frame_before(T0_NS + 90 * FRAME_NS)
+        assert after is not None and after.t_ns == T0_NS + 90 * FRAME_NS + 1000  # camera 1
+        assert before is not None and before.t_ns == T0_NS + 89 * FRAME_NS + 1000
+        assert replay.frame_before(T0_NS) is None
 
 
 def test_a_truncated_log_plays_up_to_its_cut(tmp_path: Path) -> None:
