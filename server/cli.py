@@ -18,7 +18,8 @@ from server.errors import UserError
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
-# (name, one-line help); the module server.commands.<name> implements it.
+# (name, one-line help); the module server.commands.<name> implements it (``ssl_log`` is typed
+# ``ssl-log``).
 COMMANDS: tuple[tuple[str, str], ...] = (
     ("plan", "one planning step on a world snapshot; prints the plan as JSON"),
     ("bench", "the benchmarks: each case's median beside its baseline"),
@@ -27,6 +28,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("vision", "the vision pipeline on recorded frames; prints detections per frame"),
     ("serve", "the live console: match loop, API and dashboard (default: the simulator)"),
     ("recordings", "the match recordings on disk: list, info, recover"),
+    ("ssl_log", "SSL log files: info, export a recording, play one over UDP"),
 )
 
 
@@ -48,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name, help_text in COMMANDS:
         module = cast(_Command, importlib.import_module(f"server.commands.{name}"))
-        sub = subparsers.add_parser(name, help=help_text, description=help_text)
+        sub = subparsers.add_parser(name.replace("_", "-"), help=help_text, description=help_text)
         module.add_arguments(sub)
         sub.set_defaults(_run=module.run)
     return parser
