@@ -2,8 +2,9 @@
 
 - packet in to plan out: one camera's SSL_WrapperPacket (11 v 11 and the ball) decoded, merged
   with the other three cameras, tracked, planned by MAPS over a 60x45 grid and turned into the
-  simulator's robot commands; p99 and p50 of single iterations, beside the planner alone on the
-  same worlds (the ratio is what the league layer adds).
+  simulator's robot commands; p99 and p50 of single iterations (wall time, and the thread's CPU
+  time, which a busy neighbour on a shared machine does not inflate), beside the planner alone
+  on the same worlds (the ratio is what the league layer adds).
 - SSL log: a 10-minute game (4 cameras at 75 Hz and the referee at 10 Hz) opened by its index,
   beside reading the whole file into memory (the naive way); a seek (the world at a random time)
   beside decoding one packet.
@@ -118,15 +119,17 @@ def _packet_to_plan(quick: bool) -> list[Case]:
         planner.step(vision.world())
     assert vision.field.shape == (45, 60), vision.field.shape
     samples: list[float] = []
+    cpu: list[float] = []
     plan_only: list[float] = []
     worlds: list[WorldState] = []
     for t_ns, data in stream[CAMERAS * 30 :]:
-        start = time.perf_counter_ns()
+        start, start_cpu = time.perf_counter_ns(), time.thread_time_ns()
         vision.feed(data, t_ns)
         vision.step()
         world = vision.world()
         plan = planner.step(world)
         robot_control(plan, world, vision.view)
+        cpu.append((time.thread_time_ns() - start_cpu) / 1e3)
         samples.append((time.perf_counter_ns() - start) / 1e3)
         worlds.append(world)
     assert len(worlds[-1].home) == 11, worlds[-1].home
@@ -140,6 +143,8 @@ def _packet_to_plan(quick: bool) -> list[Case]:
     extra = {
         "statistic": "p99 of single iterations",
         "p50_us": round(statistics.median(samples), 1),
+        "cpu_p99_us": round(statistics.quantiles(cpu, n=100)[98], 1),
+        "cpu_p50_us": round(statistics.median(cpu), 1),
         "baseline_p50_us": round(statistics.median(plan_only), 1),
         "iterations": len(samples),
         "grid": "60x45",

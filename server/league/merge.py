@@ -73,15 +73,27 @@ def join_robots(seen: Iterable[Seen], join_m: float = ROBOT_JOIN_M) -> tuple[See
     by_id: dict[int, list[Seen]] = {}
     anonymous: list[Seen] = []
     for s in seen:
-        (by_id.setdefault(s.robot_id, []) if s.robot_id >= 0 else anonymous).append(s)
+        if s.robot_id < 0:
+            anonymous.append(s)
+        elif (group := by_id.get(s.robot_id)) is None:
+            by_id[s.robot_id] = [s]
+        else:
+            group.append(s)
     out = []
     for robot_id in sorted(by_id):
-        group = sorted(by_id[robot_id], key=lambda s: -s.confidence)
-        best = group[0]
+        group = by_id[robot_id]
+        if len(group) == 1:  # seen by one camera: nothing to join
+            out.append(group[0])
+            continue
+        best = max(group, key=_confidence)
         near = [s for s in group if math.hypot(s.x_m - best.x_m, s.y_m - best.y_m) <= join_m]
         out.append(_mean(near))
     out.extend(_mean(group) for group in _clusters(anonymous, join_m))
     return tuple(out)
+
+
+def _confidence(s: Seen) -> float:
+    return s.confidence
 
 
 def join_balls(seen: Iterable[Seen], join_m: float = BALL_JOIN_M) -> tuple[Seen, ...]:
