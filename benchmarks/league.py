@@ -6,12 +6,13 @@
   time, which a busy neighbour on a shared machine does not inflate), beside the planner alone
   on the same worlds (the ratio is what the league layer adds).
 - SSL log: a 10-minute game (4 cameras at 75 Hz and the referee at 10 Hz) opened by its index,
-  beside reading the whole file into memory (the naive way); a seek (the world at a random time)
-  beside decoding one packet.
+  beside reading the whole file into memory (the naive way), plain and gzipped; a seek (the
+  world at a random time) beside decoding one packet.
 """
 
 from __future__ import annotations
 
+import gzip
 import math
 import random
 import statistics
@@ -189,6 +190,15 @@ def _log_cases(quick: bool) -> list[Case]:
             opens.append((time.perf_counter() - start) * 1e6)
             log.close()
         read_whole = median_us(path.read_bytes, min_time_s=0.5, repeat=3)
+        packed = path.with_suffix(".log.gz")
+        packed.write_bytes(gzip.compress(path.read_bytes(), compresslevel=6))
+        start = time.perf_counter()
+        SslLog(packed).close()
+        open_gz_us = (time.perf_counter() - start) * 1e6
+        gunzip_us = median_us(
+            lambda: gzip.decompress(packed.read_bytes()), min_time_s=0.5, repeat=3
+        )
+        packed_mb = round(packed.stat().st_size / 1e6, 1)
         log = SslLog(path)
         try:
             replay = LogReplay(log)
@@ -216,6 +226,14 @@ def _log_cases(quick: bool) -> list[Case]:
             read_whole,
             LOG_OPEN_US,
             extra,
+        ),
+        Case(
+            f"ssl-log open {minutes} game, gzipped (unpack once, index)",
+            open_gz_us,
+            "gunzip the whole file into memory",
+            gunzip_us,
+            LOG_OPEN_US,
+            {"size_mb": packed_mb},
         ),
         Case(
             f"ssl-log seek {minutes} game (world at a random time)",
