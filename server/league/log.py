@@ -17,8 +17,7 @@ import zlib
 from dataclasses import dataclass
 from enum import IntEnum
 from pathlib import Path
-from types import TracebackType
-from typing import BinaryIO
+from typing import BinaryIO, Self
 
 import numpy as np
 import numpy.typing as npt
@@ -45,6 +44,19 @@ VISION_TYPES = (MessageType.SSL_VISION_2014,)
 REFEREE_TYPES = (MessageType.SSL_REFBOX_2013,)
 
 
+class _Closes:
+    """``with`` closes it."""
+
+    def close(self) -> None:
+        raise NotImplementedError
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
 class LogError(ValueError):
     """A file that is not an SSL log; the message says why."""
 
@@ -56,7 +68,7 @@ class LogRecord:
     payload: bytes
 
 
-class SslLog:
+class SslLog(_Closes):
     """An SSL log opened by its index: records by position or by time."""
 
     def __init__(self, path: Path | str) -> None:
@@ -163,17 +175,6 @@ class SslLog:
         self._map.close()
         self._file.close()
 
-    def __enter__(self) -> SslLog:
-        return self
-
-    def __exit__(
-        self,
-        kind: type[BaseException] | None,
-        error: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
-
 
 def _gunzip(path: Path, out: BinaryIO) -> None:
     """Unpack a gzip file, all its members, up to wherever it ends: a cut stream gives what
@@ -191,7 +192,7 @@ def _gunzip(path: Path, out: BinaryIO) -> None:
     out.write(inflate.flush())
 
 
-class SslLogWriter:
+class SslLogWriter(_Closes):
     """Writes an SSL log (gzipped when the name ends in ``.gz``), record by record."""
 
     def __init__(self, path: Path | str) -> None:
@@ -211,14 +212,3 @@ class SslLogWriter:
 
     def close(self) -> None:
         self._file.close()
-
-    def __enter__(self) -> SslLogWriter:
-        return self
-
-    def __exit__(
-        self,
-        kind: type[BaseException] | None,
-        error: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
