@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass
 
 from server.errors import UserError
-from server.league.simcmd import robot_control, stop_all
+from server.league.simcmd import robot_control, stop_all, teleport
 from server.league.view import LeagueView
 from server.radio.stats import RadioStats, StatsRecorder
 from server.world import Plan, WorldState
@@ -130,14 +130,21 @@ class UdpSender:
         self._sock.close()
 
 
+SIM_CONTROL_PORT = 10300
+"""The simulation control port of grSim and the ER-Force simulator (the protocol's default)."""
+
+
 class SimRobotLink:
     """A radio link (server/radio/interface.py) to a league simulator's robot control port:
     each plan goes out at once as one RobotControl datagram; HALT sends every robot zero
-    velocity."""
+    velocity. ``place`` teleports through the simulator's control port (a match reset)."""
 
-    def __init__(self, endpoint: Endpoint, view: LeagueView) -> None:
+    def __init__(
+        self, endpoint: Endpoint, view: LeagueView, control: Endpoint | None = None
+    ) -> None:
         self.view = view
         self._udp = UdpSender(endpoint)
+        self._control = UdpSender(control or Endpoint(endpoint.host, SIM_CONTROL_PORT))
         self._stats = StatsRecorder(f"sslsim:{endpoint}")
         self._stats.link_up(reconnect=False)
         self._ids: set[int] = set()
@@ -153,6 +160,12 @@ class SimRobotLink:
 
     def halt(self) -> None:
         self._write(stop_all(self._ids), halt=True)
+
+    def place(
+        self, robots: list[tuple[int, float, float, float]], ball: tuple[float, float] | None
+    ) -> bool:
+        """Teleport our robots (id, x_m, y_m, theta_rad; our frame) and the ball, at rest."""
+        return self._control.send(teleport(self.view, robots, ball))
 
     def _write(self, data: bytes, *, halt: bool) -> None:
         if self._udp.send(data):
@@ -170,3 +183,4 @@ class SimRobotLink:
     def close(self) -> None:
         self.halt()
         self._udp.close()
+        self._control.close()

@@ -13,8 +13,10 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+from server.league.proto.ssl_gc_common_pb2 import BLUE, YELLOW
+from server.league.proto.ssl_simulation_control_pb2 import SimulatorCommand
 from server.league.proto.ssl_simulation_robot_control_pb2 import RobotControl
-from server.league.view import LeagueView, wrap_rad
+from server.league.view import LeagueView, TeamColour, wrap_rad
 from server.world import Command, HomeRobot, Plan, RobotPlan, WorldState
 
 MAX_SPEED_MPS = 2.0
@@ -89,3 +91,27 @@ def stop_all(ids: Iterable[int]) -> bytes:
         move.vel_x = move.vel_y = move.vel_angular = 0.0
         command.kick_speed = 0.0
     return control.SerializeToString()
+
+
+def teleport(
+    view: LeagueView,
+    robots: Iterable[tuple[int, float, float, float]],
+    ball: tuple[float, float] | None = None,
+) -> bytes:
+    """A SimulatorCommand (the simulation control protocol) placing our robots, (id, x_m, y_m,
+    theta_rad) in our frame, and the ball, at rest: a match reset in the simulator."""
+    command = SimulatorCommand()
+    control = command.control
+    team = YELLOW if view.colour is TeamColour.YELLOW else BLUE
+    if ball is not None:
+        b = control.teleport_ball
+        b.x, b.y = view.to_league(*ball)
+        b.z = b.vx = b.vy = b.vz = 0.0
+        b.teleport_safely = True
+    for robot_id, x_m, y_m, theta_rad in robots:
+        r = control.teleport_robot.add()
+        r.id.id, r.id.team = robot_id, team
+        r.x, r.y = view.to_league(x_m, y_m)
+        r.orientation = view.angle_to_league(theta_rad)
+        r.v_x = r.v_y = r.v_angular = 0.0
+    return command.SerializeToString()

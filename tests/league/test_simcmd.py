@@ -9,6 +9,7 @@ import time
 import pytest
 
 from server.league.net import Endpoint, SimRobotLink, UdpReceiver
+from server.league.proto.ssl_simulation_control_pb2 import SimulatorCommand
 from server.league.proto.ssl_simulation_robot_control_pb2 import RobotControl
 from server.league.simcmd import BEHIND_BALL_M, MAX_SPEED_MPS, robot_control
 from server.league.view import LeagueView, TeamColour
@@ -70,8 +71,13 @@ def test_a_kicker_not_yet_behind_the_ball_goes_there_first() -> None:
 
 def test_the_link_sends_datagrams_and_halt_stops_everyone() -> None:
     receiver = UdpReceiver(Endpoint("127.0.0.1", 0))
+    control = UdpReceiver(Endpoint("127.0.0.1", 0))
     port = receiver.port
-    link = SimRobotLink(Endpoint("127.0.0.1", port), LeagueView())
+    link = SimRobotLink(
+        Endpoint("127.0.0.1", port),
+        LeagueView(TeamColour.BLUE, flip=True),
+        Endpoint("127.0.0.1", control.port),
+    )
     try:
         link.send(_plan(), _world())
         link.halt()
@@ -87,6 +93,19 @@ def test_the_link_sends_datagrams_and_halt_stops_everyone() -> None:
         assert all(v == (0.0, 0.0, 0.0, 0.0) for v in halted.values())
         stats = link.stats()
         assert stats.frames_sent == 2 and stats.halt_frames_sent == 1
+        assert link.place([(3, -1.0, 0.5, 0.0)], (0.2, 0.0))
+        placed: list[bytes] = []
+        while not placed and time.monotonic() < deadline + 2.0:
+            placed += [data for _, data in control.read()]
+            time.sleep(0.01)
+        command = SimulatorCommand()
+        command.ParseFromString(placed[0])
+        robot = command.control.teleport_robot[0]
+        assert (robot.id.id, robot.id.team) == (3, 2)  # BLUE
+        assert (robot.x, robot.y) == pytest.approx((1.0, -0.5))  # our frame turned
+        assert abs(abs(robot.orientation) - math.pi) < 1e-6
+        assert command.control.teleport_ball.x == pytest.approx(-0.2)
     finally:
         link.close()
         receiver.close()
+        control.close()
