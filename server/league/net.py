@@ -12,6 +12,7 @@ import ipaddress
 import socket
 import struct
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from server.errors import UserError
@@ -140,9 +141,13 @@ class SimRobotLink:
     velocity. ``place`` teleports through the simulator's control port (a match reset)."""
 
     def __init__(
-        self, endpoint: Endpoint, view: LeagueView, control: Endpoint | None = None
+        self,
+        endpoint: Endpoint,
+        view: LeagueView | Callable[[], LeagueView],
+        control: Endpoint | None = None,
     ) -> None:
-        self.view = view
+        # The view may follow the referee (which half is ours): then it is asked each time.
+        self._view = view if callable(view) else (lambda: view)
         self._udp = UdpSender(endpoint)
         self._control = UdpSender(control or Endpoint(endpoint.host, SIM_CONTROL_PORT))
         self._stats = StatsRecorder(f"sslsim:{endpoint}")
@@ -152,7 +157,7 @@ class SimRobotLink:
     def send(self, plan: Plan, world: WorldState) -> None:
         self._ids.update(r.id for r in plan.robots)
         try:
-            data = robot_control(plan, world, self.view)
+            data = robot_control(plan, world, self._view())
         except ValueError as error:
             self._stats.bad_plan(str(error))
             return
@@ -165,7 +170,7 @@ class SimRobotLink:
         self, robots: list[tuple[int, float, float, float]], ball: tuple[float, float] | None
     ) -> bool:
         """Teleport our robots (id, x_m, y_m, theta_rad; our frame) and the ball, at rest."""
-        return self._control.send(teleport(self.view, robots, ball))
+        return self._control.send(teleport(self._view(), robots, ball))
 
     def _write(self, data: bytes, *, halt: bool) -> None:
         if self._udp.send(data):
