@@ -1,4 +1,4 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,league,all}``: the benchmarks under benchmarks/."""
+"""``maps-console bench {plan,vision,stream,sim,radio,league,all}``: the benchmarks."""
 
 from __future__ import annotations
 
