@@ -11,7 +11,7 @@ WEB := web
 WEB_STAMP := $(WEB)/node_modules/.installed
 CHROMIUM ?= /usr/bin/chromium
 
-.PHONY: run test lint typecheck pytest browser bench experiment clean protos
+.PHONY: run test types lint typecheck pytest browser bench experiment clean protos
 
 # The league's message definitions (server/league/proto/*.proto, written from the published names
 # and field numbers) compiled by the protoc of grpcio-tools; the generated modules are not in git.
@@ -37,26 +37,30 @@ $(WEB_STAMP): $(WEB)/package.json $(WEB)/package-lock.json
 	touch $(WEB_STAMP)
 
 ## Start the console on the built-in simulator at http://127.0.0.1:8000
-run: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP)
+run: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP) types
 	cd $(WEB) && npm run --silent build
 	$(VENV)/bin/maps-console serve $(ARGS)
 
 ## Install what the tests need, then lint, type-check and run every test
-test: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP) browser lint typecheck pytest
+test: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP) browser types lint typecheck pytest
+
+## The dashboard's TypeScript types (web/src/wire.gen.ts), generated from server/console/schemas.py
+types: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP)
+	$(PY) -m server.console.typegen
 
 # The browser tests drive Debian's Chromium (Playwright never downloads a browser of its own).
 browser:
 	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
 
 lint: $(STAMP) $(PROTO_STAMP)
-	$(VENV)/bin/ruff check server benchmarks tests
-	$(VENV)/bin/ruff format --check server benchmarks tests
+	$(VENV)/bin/ruff check server tests
+	$(VENV)/bin/ruff format --check server tests
 
-typecheck: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP)
+typecheck: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP) types
 	$(VENV)/bin/mypy
 	cd $(WEB) && npm run --silent typecheck
 
-pytest: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP)
+pytest: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP) types
 	cd $(WEB) && npm run --silent build
 	$(VENV)/bin/pytest $(ARGS)
 
@@ -66,7 +70,7 @@ bench: $(STAMP) $(PROTO_STAMP)
 
 ## Regenerate docs/experiments.md (the paper's Tables 1 and 2)
 experiment: $(STAMP) $(PROTO_STAMP)
-	$(PY) -m benchmarks.experiment
+	$(PY) -m server.benchmarks.experiment
 
 clean:
 	rm -rf $(VENV) $(PROTO_STAMP) $(PROTO_DIR)/*_pb2.py $(PROTO_DIR)/*_pb2.pyi .pytest_cache .mypy_cache .ruff_cache $(WEB)/node_modules $(WEB)/dist

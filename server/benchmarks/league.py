@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmarks.harness import Case, median_us
+from server.benchmarks.harness import Case, median_us
 from server.league.log import MessageType, SslLog, SslLogWriter
 from server.league.proto.ssl_gc_referee_message_pb2 import Referee
 from server.league.proto.ssl_vision_wrapper_pb2 import SSL_WrapperPacket
