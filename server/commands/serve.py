@@ -34,9 +34,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default=None, help="address to bind (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=None, help="port (default 8000; 0: any)")
     parser.add_argument(
-        "--source", default=None, help="sim (default), camera:N, video:PATH or frames:DIR"
+        "--source",
+        default=None,
+        help="sim (default), camera:N, video:PATH, frames:DIR or ssl:[GROUP:]PORT (league vision)",
     )
-    parser.add_argument("--radio", default=None, help="sim (default) or a serial device / URL")
+    parser.add_argument(
+        "--radio",
+        default=None,
+        help="sim (default), a serial device / URL, or sslsim:HOST:PORT (a league simulator)",
+    )
     parser.add_argument("--baud", type=int, default=None, help="serial baud rate (115200)")
     record = parser.add_mutually_exclusive_group()
     record.add_argument("--record", default=None, metavar="DIR", help="recordings folder")
@@ -57,6 +63,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="DIR",
         help="folder the calibration page saves to (calibrations)",
+    )
+    parser.add_argument(
+        "--team", default=None, choices=("yellow", "blue"), help="our colour (league; yellow)"
+    )
+    parser.add_argument(
+        "--referee", default=None, metavar="[GROUP:]PORT", help="the game controller (league)"
+    )
+    parser.add_argument(
+        "--ssl-out", default=None, metavar="[GROUP:]PORT", help="send our vision as league packets"
+    )
+    parser.add_argument(
+        "--ssl-interface",
+        default=None,
+        metavar="IP",
+        help="the interface league multicast is joined on and sent from (default: any)",
     )
     parser.add_argument(
         "--viser-port",
@@ -122,6 +143,10 @@ def run(args: argparse.Namespace) -> int:
         presets=None if args.presets is None else Path(args.presets),
         calibrations=None if args.calibrations is None else Path(args.calibrations),
         viser_port=args.viser_port,
+        team=args.team,
+        referee=args.referee,
+        ssl_out=args.ssl_out,
+        ssl_interface=args.ssl_interface,
     )
     if args.no_record:
         settings = settings.model_copy(update={"record": None})

@@ -2,8 +2,9 @@
 the simulator's types.
 
 Every source (``server.console.sources``) is a ``LoopSource``; the simulator's
-(``server.console.sim_source.SimSource``) is also the ``SimControls``. With a camera there is no
-such world and the loop holds None. Every method runs in the loop's thread.
+(``server.console.sim_source.SimSource``) is also the ``SimControls``, and league vision's
+(``server.league.source.LeagueSource``) the ``LeagueControls``. With a camera there is no such
+world and the loop holds None. Every method runs in the loop's thread.
 """
 
 from __future__ import annotations
@@ -12,8 +13,10 @@ from collections.abc import Callable
 from typing import Protocol
 
 from server.console.ticks import SimStatus
+from server.vision.pipeline import VisionResult
 from server.vision.sources import CapturedFrame
-from server.world import WorldState
+from server.vision.tracking import Tracker
+from server.world import Plan, WorldState
 
 
 class LoopSource(Protocol):
@@ -65,3 +68,38 @@ class SimControls(Protocol):
         ...
 
     def status(self) -> SimStatus: ...
+
+
+class LeagueControls(Protocol):
+    """A source whose world arrives already seen, with a referee's word on the match (league
+    vision and the game controller: ``server.league.source.LeagueSource``)."""
+
+    @property
+    def tracker(self) -> Tracker:
+        """The tracks the source keeps (the loop reads and resets them like its own)."""
+        ...
+
+    @property
+    def halted(self) -> bool:
+        """The referee stops every robot (HALT, a timeout)."""
+        ...
+
+    def see(self) -> VisionResult:
+        """The world after what came since the last call."""
+        ...
+
+    def restrain(self, plan: Plan, world: WorldState) -> Plan:
+        """The plan as the referee allows it (STOP: clear of the ball, no kicks)."""
+        ...
+
+    def take_events(self) -> list[tuple[str, str]]:
+        """The referee's changes (kind, detail) since the last call."""
+        ...
+
+
+class WorldOut(Protocol):
+    """Somewhere each tick's world goes besides the robots (``--ssl-out``)."""
+
+    def send(self, world: WorldState, t_capture_ns: int) -> None: ...
+
+    def close(self) -> None: ...

@@ -5,7 +5,8 @@ stage. It owns the devices in its own thread (``Ticker``) and survives a bad fra
 camera or a lost radio; stale vision (``VisionGate``) halts the robots. Operators' requests
 (parameters, ``MatchControl``) run at the start of the next tick, so the loop's state is only
 ever touched by its own thread. It cannot tell the simulator from the field: a simulated world
-is only the ``SimControls`` it may hold, and the radio is any ``RadioLink``.
+is only the ``SimControls`` it may hold, league vision with its referee the ``LeagueControls``
+(whose gate may halt the robots or restrain the plan), and the radio is any ``RadioLink``.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from server.console.clock import Clock, MonotonicClock
-from server.console.controls import LoopSource, SimControls
+from server.console.controls import LeagueControls, LoopSource, SimControls, WorldOut
 from server.console.match_control import MatchControl
 from server.console.param_log import ParamLog
 from server.console.seeing import Seeing, VisionGate
@@ -48,6 +49,8 @@ class MatchLoop(MatchControl):
         radio: RadioLink,
         *,
         sim: SimControls | None = None,
+        league: LeagueControls | None = None,
+        world_out: WorldOut | None = None,
         planner: Planner | None = None,
         clock: Clock | None = None,
         publisher: Publisher | None = None,
@@ -59,6 +62,7 @@ class MatchLoop(MatchControl):
     ) -> None:
         super().__init__()
         self.source, self.radio, self.sim = source, radio, sim
+        self.league, self.world_out = league, world_out
         self.planner = Planner() if planner is None else planner
         self.clock: Clock = MonotonicClock() if clock is None else clock
         self.publisher, self.recorder = publisher, recorder
@@ -66,7 +70,7 @@ class MatchLoop(MatchControl):
         if initial is None and sim is not None:
             initial = sim.truth()
         gate = VisionGate(round(stale_after_ms * NS_PER_MS), fresh_to_resume)
-        self.seeing = Seeing(source, calibration, gate, self._event, initial)
+        self.seeing = Seeing(source, calibration, gate, self._event, initial, league)
         if sim is not None:
             sim.on_restart = self.planner.reset
         self.state = RunState.RUNNING
@@ -111,6 +115,8 @@ class MatchLoop(MatchControl):
         self.stop_thread(timeout_s)
         self.radio.close()
         self.source.close()
+        if self.world_out is not None:
+            self.world_out.close()
 
     # --- changes, run in the loop's thread through ``call`` ---------------------------------------
 
@@ -165,13 +171,16 @@ class MatchLoop(MatchControl):
         fields: Inspection | None = None
         if frame is not None and result is not None:
             plan, fields = self._plan(world)
+            if plan is not None and self.league is not None:
+                plan = self.league.restrain(plan, world)
         t3 = time.perf_counter_ns()
         sent = self._send(plan, world, start_ns)
         radio_tx = self.radio.written()
         t4 = time.perf_counter_ns()
-        if self.sim is not None:
-            for kind, detail in self.sim.take_events():
-                self._event(kind, detail)
+        for controls in (self.sim, self.league):
+            if controls is not None:
+                for kind, detail in controls.take_events():
+                    self._event(kind, detail)
         tick = Tick(
             seq=self.seq,
             t_ns=start_ns,
@@ -194,6 +203,8 @@ class MatchLoop(MatchControl):
         )
         if self.recorder is not None:
             self.recorder.record_tick(tick)
+        if self.world_out is not None and frame is not None and result is not None:
+            self.world_out.send(world, start_ns)
         t5 = time.perf_counter_ns()
         self.latest = tick
         if self.publisher is not None:
@@ -219,7 +230,9 @@ class MatchLoop(MatchControl):
 
     def _send(self, plan: Plan | None, world: WorldState, now_ns: int) -> bool:
         gate = self.seeing.gate
-        holding = self.sim is not None and self.sim.holding
+        holding = (self.sim is not None and self.sim.holding) or (
+            self.league is not None and self.league.halted
+        )
         go = self.state is RunState.RUNNING and not (gate.stale or holding or gate.source_ended)
         if go and plan is not None:
             self.radio.send(plan, world)

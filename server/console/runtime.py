@@ -10,11 +10,15 @@ from pathlib import Path
 from server import __version__
 from server.console.loop import MatchLoop
 from server.console.recorder import Recorder
-from server.console.settings import ConsoleSettings
+from server.console.settings import SSLSIM, ConsoleSettings
 from server.console.sim_source import SimSource, sim_radio
 from server.console.sources import open_source, parse_source
 from server.console.stream import Broadcaster
 from server.errors import UserError
+from server.league.net import VISION_GROUP, SimRobotLink, parse_endpoint
+from server.league.out import SslOut
+from server.league.source import LeagueSource
+from server.league.view import LeagueView, TeamColour
 from server.maps.planner import Planner, warm_up
 from server.radio.interface import RadioLink
 from server.radio.link import SerialLink
@@ -52,19 +56,40 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         calibration=settings.calibration,
         opponents=settings.opponents,
         seed=settings.seed,
+        team=settings.team,
+        referee=settings.referee,
+        interface=settings.ssl_interface,
     )
+    world_out: SslOut | None = None
     try:
         sim = source if isinstance(source, SimSource) else None
+        league = source if isinstance(source, LeagueSource) else None
+        # With league vision our frame follows the referee's sides; otherwise it is the league's.
+        colour = TeamColour(settings.team)
+        view = (lambda: league.vision.view) if league is not None else (lambda: LeagueView(colour))
         radio: RadioLink
         if settings.radio == "sim":
             if sim is None:
-                raise UserError("--radio sim drives the simulated robots: it needs --source sim")
+                raise UserError(
+                    "--radio sim drives the simulated robots: it needs --source sim "
+                    "(a league simulator is --radio sslsim:HOST:PORT)"
+                )
             radio = sim_radio(sim)
+        elif settings.radio.startswith(SSLSIM):
+            if league is None:
+                raise UserError("--radio sslsim drives a league simulator: it needs --source ssl")
+            endpoint = parse_endpoint(settings.radio.removeprefix(SSLSIM), "", "--radio")
+            radio = SimRobotLink(endpoint, view)
         else:
             radio = SerialLink(settings.radio, baud=settings.baud)
+        if settings.ssl_out is not None:
+            out = parse_endpoint(settings.ssl_out, VISION_GROUP, "--ssl-out")
+            world_out = SslOut(out, view, interface=settings.ssl_interface)
         initial = None if settings.initial is None else load_initial(settings.initial)
     except BaseException:
         source.close()
+        if world_out is not None:
+            world_out.close()
         raise
     hub = Broadcaster() if hub is None else hub
     recorder = None
@@ -81,6 +106,8 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         except OSError as error:
             radio.close()
             source.close()
+            if world_out is not None:
+                world_out.close()
             raise UserError(f"--record {settings.record}: cannot write there ({error})") from None
     warm_up()  # the first tick must not wait for numba to compile the planner
     loop = MatchLoop(
@@ -88,6 +115,8 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         calibration,
         radio,
         sim=sim,
+        league=league,
+        world_out=world_out,
         planner=Planner(),
         publisher=hub,
         recorder=recorder,

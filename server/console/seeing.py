@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from server.console.controls import LoopSource
+from server.console.controls import LeagueControls, LoopSource
 from server.console.ticks import VisionHealth
 from server.vision.calibration import Calibration
 from server.vision.identify import Detections
@@ -88,9 +88,13 @@ class Seeing:
         gate: VisionGate,
         event: EventSink,
         initial: WorldState | None = None,
+        league: LeagueControls | None = None,
     ) -> None:
         self.source, self.gate, self._event = source, gate, event
+        self.league = league
         self.pipeline = VisionPipeline(calibration, initial=initial)
+        if league is not None:  # its tracks are the ones the loop shows and resets
+            self.pipeline.tracker = league.tracker
         self.last_result: VisionResult | None = None
         self.latest_image: npt.NDArray[np.uint8] | None = None
         """The newest camera image, by reference (sources hand out a new array per frame), for
@@ -109,7 +113,9 @@ class Seeing:
         return frame
 
     def see(self, frame: CapturedFrame, now_ns: int) -> VisionResult:
-        if frame.image is None:
+        if self.league is not None:
+            result = self.league.see()  # league vision: the packets were the sightings
+        elif frame.image is None:
             # No image: keep the tracks as they are (a missing frame's time may come from
             # another clock than the camera's, and must not move the tracker's).
             tracker = self.pipeline.tracker

@@ -6,6 +6,7 @@ the setting (``MAPS_CONSOLE_PORT``: input should be less than or equal to 65535)
 
 from __future__ import annotations
 
+import ipaddress
 import secrets
 from pathlib import Path
 from typing import Any, Literal
@@ -15,12 +16,21 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from server.console.sources import parse_source
 from server.errors import UserError
+from server.league.net import parse_endpoint
 from server.sim.opponents import LAYOUTS
 
 ENV_PREFIX = "MAPS_CONSOLE_"
 Opponents = Literal[LAYOUTS]  # type: ignore[valid-type]
 """A simulated opposition preset (``server.sim.opponents``)."""
 SIM = "sim"
+SSLSIM = "sslsim:"
+
+
+def _league_endpoint(text: str, default_host: str, shape: str) -> None:
+    try:
+        parse_endpoint(text, default_host, "")
+    except UserError:
+        raise ValueError(f"expected {shape}, got {text!r}") from None
 
 
 class ConsoleSettings(BaseSettings):
@@ -31,9 +41,11 @@ class ConsoleSettings(BaseSettings):
     host: str = "127.0.0.1"
     port: int = Field(8000, ge=0, le=65535)
     source: str = SIM
-    """sim | camera:N | video:PATH | frames:DIR (checked by ``parse_source``)"""
+    """sim | camera:N | video:PATH | frames:DIR | ssl[:[GROUP:]PORT] (checked by
+    ``parse_source``)"""
     radio: Literal["sim"] | str = SIM
-    """sim, or a serial device path (/dev/ttyUSB0, COM3) or pyserial URL (socket://host:port)"""
+    """sim, a serial device path (/dev/ttyUSB0, COM3) or pyserial URL (socket://host:port), or
+    sslsim:HOST:PORT (a league simulator's robot control port)"""
     baud: int = Field(115200, gt=0, le=4_000_000)
     record: Path | None = Path("recordings")
     """Folder for MCAP recordings; None: recording off."""
@@ -55,6 +67,14 @@ class ConsoleSettings(BaseSettings):
     """Port of the viser 3D view on 127.0.0.1 (0: any free port; -1: no 3D view)."""
     allowed_origins: tuple[str, ...] = ()
     """Extra browser origins allowed on WebSockets (the console's own is always allowed)."""
+    team: Literal["yellow", "blue"] = "yellow"
+    """Our colour in league vision and to a league simulator (docs/league.md)."""
+    referee: str | None = None
+    """[GROUP:]PORT of the game controller's referee messages (with ``--source ssl``)."""
+    ssl_out: str | None = None
+    """[GROUP:]PORT where our own vision goes out as league vision packets."""
+    ssl_interface: str = "0.0.0.0"
+    """The interface (its IPv4 address) league multicast is joined on and sent from."""
 
     @field_validator("source")
     @classmethod
@@ -67,12 +87,31 @@ class ConsoleSettings(BaseSettings):
     @field_validator("radio")
     @classmethod
     def _radio(cls, value: str) -> str:
+        if value.startswith(SSLSIM):
+            _league_endpoint(value.removeprefix(SSLSIM), "", "sslsim:HOST:PORT")
+            return value
         port = value.startswith(("/", "COM")) or "://" in value
         if value != SIM and not (port and value.isprintable() and value.strip() == value):
             raise ValueError(
-                "expected sim, a serial device path (/dev/ttyUSB0, COM3) or a pyserial URL "
-                "(socket://host:port)"
+                "expected sim, a serial device path (/dev/ttyUSB0, COM3), a pyserial URL "
+                "(socket://host:port) or sslsim:HOST:PORT"
             )
+        return value
+
+    @field_validator("referee", "ssl_out")
+    @classmethod
+    def _endpoint(cls, value: str | None) -> str | None:
+        if value is not None:
+            _league_endpoint(value, "224.5.23.1", "[GROUP:]PORT")
+        return value
+
+    @field_validator("ssl_interface")
+    @classmethod
+    def _interface(cls, value: str) -> str:
+        try:
+            ipaddress.IPv4Address(value)
+        except ValueError:
+            raise ValueError(f"expected an interface's IPv4 address, got {value!r}") from None
         return value
 
     @field_validator("token")

@@ -1,7 +1,9 @@
-"""Frame sources for the loop (DESIGN.md §3 ``--source``): simulator, camera, video, folder.
+"""Frame sources for the loop (DESIGN.md §3 ``--source``): simulator, camera, video, folder,
+league vision.
 
 The simulator source is the embedded default (``server.console.sim_source``). A camera is read
-in its own thread, latest wins, so a stalled camera never blocks the loop.
+in its own thread, latest wins, so a stalled camera never blocks the loop. League vision
+(``ssl:[GROUP:]PORT``) is ``server.league.source.LeagueSource``: detections, not images.
 """
 
 from __future__ import annotations
@@ -14,10 +16,14 @@ from pathlib import Path
 from server.console.controls import LoopSource
 from server.console.sim_source import SimSource
 from server.errors import UserError
+from server.league.net import REFEREE_GROUP, VISION_GROUP, VISION_PORT, parse_endpoint
+from server.league.source import LeagueSource
+from server.league.view import TeamColour
+from server.sim.camera import SimCamera
 from server.vision.calibration import Calibration, load_calibration
 from server.vision.sources import CapturedFrame, FolderSource, FrameSource, VideoSource
 
-SOURCE_KINDS = ("sim", "camera", "video", "frames")
+SOURCE_KINDS = ("sim", "camera", "video", "frames", "ssl")
 CAMERA_WAIT_S = 0.1
 """How long the loop waits for a camera frame before it reports the camera as stalled."""
 
@@ -36,12 +42,18 @@ class SourceSpec:
 
 
 def parse_source(text: str) -> SourceSpec:
-    """``sim``, ``camera:N``, ``video:PATH`` or ``frames:DIR``; UserError naming the problem."""
+    """``sim``, ``camera:N``, ``video:PATH``, ``frames:DIR`` or ``ssl[:[GROUP:]PORT]``;
+    UserError naming the problem."""
     kind, sep, arg = text.partition(":")
     if kind == "sim" and not sep:
         return SourceSpec("sim")
+    if kind == "ssl":
+        vision = parse_endpoint(arg or str(VISION_PORT), VISION_GROUP, f"--source {text!r}")
+        return SourceSpec("ssl", str(vision))
     if kind not in SOURCE_KINDS or kind == "sim" or not arg:
-        raise UserError(f"--source {text!r}: expected sim, camera:N, video:PATH or frames:DIR")
+        raise UserError(
+            f"--source {text!r}: expected sim, camera:N, video:PATH, frames:DIR or ssl:[GROUP:]PORT"
+        )
     if kind == "camera" and not arg.isdigit():
         raise UserError(f"--source {text!r}: the camera must be a device number (camera:0)")
     return SourceSpec(kind, arg)
@@ -119,11 +131,27 @@ def open_source(
     calibration: Path | None = None,
     opponents: str = "stationary",
     seed: int = 0,
+    team: str = "yellow",
+    referee: str | None = None,
+    interface: str = "0.0.0.0",
 ) -> tuple[LoopSource, Calibration]:
-    """The source for ``spec`` and the calibration its frames need."""
+    """The source for ``spec`` and the calibration its frames need (league vision needs none:
+    it gets the simulator camera's, which only the calibration page would show)."""
+    if referee is not None and spec.kind != "ssl":
+        raise UserError("--referee drives the team from league vision: it needs --source ssl")
     if spec.kind == "sim":
         sim = SimSource(fps=fps, opponents=opponents, seed=seed)
         return sim, sim.calibration()
+    if spec.kind == "ssl":
+        league = LeagueSource(
+            parse_endpoint(spec.arg, VISION_GROUP, "--source ssl"),
+            TeamColour(team),
+            referee=None
+            if referee is None
+            else parse_endpoint(referee, REFEREE_GROUP, "--referee"),
+            interface=interface,
+        )
+        return league, SimCamera().calibration()
     if calibration is None:
         raise UserError(f"--source {spec}: needs --calibration FILE.json for this camera")
     calib = load_calibration(calibration)

@@ -6,6 +6,7 @@ software) can read what the console sees."""
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 from server.league.encode import detection_packet, geometry_packet
 from server.league.net import Endpoint, UdpSender
@@ -19,12 +20,14 @@ class SslOut:
     def __init__(
         self,
         endpoint: Endpoint,
-        view: LeagueView,
+        view: LeagueView | Callable[[], LeagueView],
         *,
         interface: str = "0.0.0.0",
         camera_id: int = 0,
     ) -> None:
-        self.view, self.camera_id = view, camera_id
+        # The view may follow the referee (league vision in, our vision out): asked each time.
+        self._view = view if callable(view) else (lambda: view)
+        self.camera_id = camera_id
         self._udp = UdpSender(endpoint, interface=interface)
         self.frames = 0
         self._geometry_ns: int | None = None
@@ -39,7 +42,7 @@ class SslOut:
             self._geometry_ns = now_ns
         packet = detection_packet(
             world,
-            self.view,
+            self._view(),
             frame_number=self.frames,
             t_capture_s=(t_capture_ns + self._unix_minus_mono_ns) / 1e9,
             t_sent_s=(time.monotonic_ns() + self._unix_minus_mono_ns) / 1e9,

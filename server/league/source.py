@@ -20,7 +20,7 @@ from server.league.wire import PacketCounts, PacketError, parse_referee
 from server.vision.identify import Detections
 from server.vision.pipeline import VisionResult
 from server.vision.sources import CapturedFrame
-from server.vision.tracking import FrameStatus
+from server.vision.tracking import FrameStatus, Tracker
 from server.world import Plan, WorldState
 
 
@@ -55,6 +55,14 @@ class LeagueSource:
     @property
     def gate(self) -> Gate:
         return Gate.PLAY if self.referee is None else self.referee.gate
+
+    @property
+    def halted(self) -> bool:
+        return self.gate is Gate.HALT
+
+    @property
+    def tracker(self) -> Tracker:
+        return self.vision.tracker
 
     def read(self) -> CapturedFrame:
         """Take what has come; a frame with no image (league vision sends no pictures)."""
