@@ -5,6 +5,7 @@ port, and the referee's HALT stops them."""
 
 from __future__ import annotations
 
+import math
 import socket
 import threading
 import time
@@ -156,6 +157,17 @@ def test_serve_plays_on_league_vision_and_obeys_the_referee() -> None:
             assert after and all(v == (0.0, 0.0, 0.0) for c in after for v in c.values())
             events = [e["detail"] for e in state()["events"] if e["kind"] == "referee"]
             assert "HALT: halt (NORMAL_FIRST_HALF)" in events
+            sender.command, sender.counter = "STOP", 3  # the robots move again, nobody kicks
+            _until(lambda: (s := state()) and s["sent"])
+            time.sleep(0.3)
+            stopped = _commands(simulator)
+            assert stopped and all(v[2] == 0.0 for c in stopped for v in c.values())
+            plan = state()["plan"]
+            ball = (world["ball"]["x"], world["ball"]["y"])
+            for robot in plan["robots"]:
+                assert robot["command"] == "goto"
+                target = (robot["target"]["x"], robot["target"]["y"])
+                assert math.dist(target, ball) >= 0.5
     finally:
         simulator.close()
 
