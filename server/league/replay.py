@@ -31,7 +31,7 @@ from server.league.wire import PacketError, parse_referee
 from server.snapshot import SnapshotError, world_from_dict
 from server.world import WorldState
 
-WARMUP_NS = 250_000_000
+WARMUP_NS = 150_000_000
 """Vision replayed before the asked time, for the tracker to settle (velocities, merging)."""
 STEP_NS = 10_000_000
 """While warming up, cameras are merged and tracked at most this often (a loop tick would)."""
