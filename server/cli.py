@@ -19,7 +19,8 @@ from server.textfile import clipped
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
-# (name, one-line help); the module server.commands.<name> implements it.
+# (name, one-line help); the module server.commands.<name> implements it (``ssl_log`` is typed
+# ``ssl-log``).
 COMMANDS: tuple[tuple[str, str], ...] = (
     ("plan", "one planning step on a world snapshot; prints the plan as JSON"),
     ("bench", "the benchmarks: each case's median beside its baseline"),
@@ -28,6 +29,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("vision", "the vision pipeline on recorded frames; prints detections per frame"),
     ("serve", "the live console: match loop, API and dashboard (default: the simulator)"),
     ("recordings", "the match recordings on disk: list, info, recover"),
+    ("ssl_log", "SSL log files: info, export a recording, play one over UDP"),
 )
 
 
@@ -51,7 +53,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"maps-console {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name, help_text in COMMANDS:
-        sub = subparsers.add_parser(name, help=help_text, description=help_text)
+        sub = subparsers.add_parser(name.replace("_", "-"), help=help_text, description=help_text)
         if only is not None and name != only:
             continue
         module = cast(_Command, importlib.import_module(f"server.commands.{name}"))
@@ -63,7 +65,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 def _chosen(argv: Sequence[str]) -> str | None:
     names = {name for name, _ in COMMANDS}
     first = next((arg for arg in argv if not arg.startswith("-")), None)
-    return first if first in names else None
+    name = None if first is None else first.replace("-", "_")
+    return name if name in names else None
 
 
 def main(argv: Sequence[str] | None = None) -> int:

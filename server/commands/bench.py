@@ -1,4 +1,4 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,all}``: the benchmarks
+"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,league,all}``: the benchmarks
 (server/benchmarks/), installed with the package so the command works wherever it is installed."""
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ BENCHMARKS: dict[str, str] = {
     "sim": "server.benchmarks.sim",
     "radio": "server.benchmarks.radio",
     "shutdown": "server.benchmarks.shutdown",
+    "league": "server.benchmarks.league",
 }
 
 
