@@ -49,7 +49,7 @@ types: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP)
 	$(PY) -m server.console.typegen
 
 ## The whole fault battery at full counts; prints one table (docs/reliability.md)
-test-faults: $(STAMP) $(WEB_STAMP)
+test-faults: $(STAMP) $(PROTO_STAMP) $(WEB_STAMP)
 	cd $(WEB) && npm run --silent build
 	MAPS_FAULTS=full $(VENV)/bin/pytest -m faults -p no:cacheprovider $(ARGS)
 
