@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from server.errors import UserError
-from server.recordings import RecordingError, RecordingInfo, info, list_recordings, recover
+from server.recording.catalogue import RecordingError, RecordingInfo, info, list_recordings, recover
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -307,6 +307,7 @@ class MatchLoop:
         world = result.world if result is not None else self._blank_world()
         plan: Plan | None = None
         fields: Inspection | None = None
+        memory_in = self.planner.memory
         if frame is not None and result is not None:
             plan, fields = self._plan(world)
         t3 = time.perf_counter_ns()
@@ -316,6 +317,9 @@ class MatchLoop:
         us.update(capture=(t1 - t0) / 1e3, vision=(t2 - t1) / 1e3, plan=(t3 - t2) / 1e3)
         us["radio"] = (t4 - t3) / 1e3
         self._sim_events()
+        if self.recorder is not None:
+            for alarm in self.recorder.take_alarms():
+                self._event(alarm.kind, alarm.detail)
         tick = Tick(
             seq=self.seq,
             t_ns=start_ns,
@@ -335,6 +339,7 @@ class MatchLoop:
             fields=fields,
             events=tuple(self._tick_events),
             radio_tx=radio_tx,
+            memory=memory_in,
         )
         if self.recorder is not None:
             self.recorder.record_tick(tick)

@@ -10,7 +10,6 @@ from pathlib import Path
 from server import __version__
 from server.commands.vision import load_initial
 from server.console.loop import MatchLoop
-from server.console.recorder import Recorder
 from server.console.settings import ConsoleSettings
 from server.console.sources import SimRadio, SimSource, open_source, parse_source
 from server.console.stream import Broadcaster
@@ -18,6 +17,7 @@ from server.errors import UserError
 from server.maps.planner import Planner, warm_up
 from server.radio.interface import RadioLink
 from server.radio.link import SerialLink
+from server.recording.writer import Recorder
 
 
 @dataclass

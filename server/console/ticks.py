@@ -9,7 +9,7 @@ from typing import Any, Protocol
 
 from server.console.timings import StageStats
 from server.maps.params import Params
-from server.maps.planner import Inspection
+from server.maps.planner import Inspection, PlannerMemory
 from server.radio.stats import RadioStats
 from server.world import Plan, WorldState
 
@@ -106,6 +106,8 @@ class Tick:
     """Events of this tick only."""
     radio_tx: bytes = b""
     """The bytes that went on the (simulated) air this tick, when the link shows them."""
+    memory: PlannerMemory | None = None
+    """The planner's memory going into this tick's plan (recorded, so a replay re-plans exactly)."""
 
 
 class Publisher(Protocol):
@@ -114,7 +116,12 @@ class Publisher(Protocol):
 
 
 class TickRecorder(Protocol):
+    """The recorder as the loop sees it: it never blocks, and never raises into the loop."""
+
     def record_tick(self, tick: Tick) -> None: ...
     def record_params(
         self, t_ns: int, params: Params, changes: dict[str, float], by: str
     ) -> None: ...
+    def take_alarms(self) -> list[LoopEvent]:
+        """Alarms raised since the last call (a full disk, a lost folder), for the tick's events."""
+        ...

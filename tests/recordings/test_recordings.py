@@ -13,9 +13,9 @@ from mcap.reader import make_reader
 
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
-from server.console.recorder import Recorder
+from server.recording.writer import Recorder
 from server.console.sources import SimRadio, SimSource
-from server.recordings import RecordingError, info, list_recordings, recover
+from server.recording.catalogue import RecordingError, info, list_recordings, recover
 
 TICKS = 240
 

@@ -7,9 +7,9 @@ from typing import Any
 from fastapi import APIRouter, Body, HTTPException, status
 
 from server.console import schemas, views
-from server.console.recorder import PART_SUFFIX
 from server.console.routes.deps import Authorised, ConsoleDep, in_loop
 from server.maps.params import DEFAULT_PARAMS, ParamError, Params
+from server.recording.writer import PART_SUFFIX
 
 router = APIRouter(prefix="/api")
 

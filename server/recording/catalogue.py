@@ -1,5 +1,10 @@
 """Recordings on disk (DESIGN.md §7): list them, summarise one, recover what a crash left.
 
+Each is ``finished`` (closed by the console, with its index), ``recovered`` (rebuilt by
+``recover`` from what a crash left), ``unfinished`` (a ``.part``: being written, or left by a
+crash) or ``damaged`` (not an MCAP file, or cut or garbled where an index should be), with the
+reason; a recording from a newer console says so.
+
 A recording being written is ``*.mcap.part``; a finished one is ``*.mcap``. A ``.part`` file has
 no summary (it ends wherever the process stopped), so it is read record by record up to the last
 complete one. ``recover`` copies those records into a new, finished ``.mcap`` (with its summary
@@ -20,6 +25,8 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
+
+from server.recording.topics import FORMAT_VERSION
 
 MAGIC = b"\x89MCAP0\r\n"
 PART_SUFFIX = ".part"
@@ -44,6 +51,35 @@ class RecordingInfo:
     """Why reading stopped before the end (a truncated tail), if it did."""
 
     @property
+    def status(self) -> str:
+        """``finished``, ``recovered``, ``unfinished`` or ``damaged``."""
+        if self.finished:
+            return "recovered" if "recovered" in self.metadata else "finished"
+        if self.path.name.endswith(PART_SUFFIX) and self.messages:
+            return "unfinished"
+        return "damaged"
+
+    @property
+    def newer_version(self) -> str | None:
+        """Why this console cannot replay it, when a newer one wrote it."""
+        match = self.metadata.get("match", {})
+        try:
+            found = int(match.get("format", "1"))
+        except ValueError:
+            return None
+        if found > FORMAT_VERSION:
+            return (
+                f"written by a newer version (maps-console {match.get('version', '?')}, recording "
+                f"format {found}; this console reads up to {FORMAT_VERSION})"
+            )
+        return None
+
+    @property
+    def reason(self) -> str | None:
+        """Why it is not a plain finished recording, in one line."""
+        return self.newer_version or self.problem
+
+    @property
     def duration_s(self) -> float:
         if self.start_ns is None or self.end_ns is None:
             return 0.0
@@ -55,6 +91,8 @@ class RecordingInfo:
             "finished": self.finished,
             "size_bytes": self.size_bytes,
             "messages": self.messages,
+            "status": self.status,
+            "reason": self.reason,
             "duration_s": round(self.duration_s, 3),
             "topics": dict(sorted(self.topics.items())),
             "metadata": self.metadata,
@@ -62,7 +100,7 @@ class RecordingInfo:
         }
 
 
-def _open(path: Path) -> BinaryIO:
+def open_mcap(path: Path) -> BinaryIO:
     try:
         stream = path.open("rb")
     except FileNotFoundError:
@@ -91,7 +129,7 @@ def _records(stream: BinaryIO, problems: list[str]) -> Iterator[object]:
 
 def info(path: Path) -> RecordingInfo:
     """What a recording holds: messages per topic, time span, metadata."""
-    with _open(path) as stream:
+    with open_mcap(path) as stream:
         summary = None
         if not path.name.endswith(PART_SUFFIX):
             try:
@@ -179,7 +217,7 @@ def recover(path: Path, output: Path | None = None) -> RecordingInfo:
     problems: list[str] = []
     schemas: dict[int, int] = {}
     channels: dict[int, int] = {}
-    with _open(path) as stream, output.open("xb") as out:
+    with open_mcap(path) as stream, output.open("xb") as out:
         writer = Writer(out, compression=CompressionType.ZSTD)
         header_done = False
         for record in _records(stream, problems):
@@ -213,6 +251,9 @@ def recover(path: Path, output: Path | None = None) -> RecordingInfo:
                 writer.add_metadata(record.name, dict(record.metadata))
         if not header_done:
             writer.start(profile="", library="maps-console recover")
+        writer.add_metadata(
+            "recovered", {"from": path.name, "problem": problems[0] if problems else ""}
+        )
         writer.finish()  # type: ignore[no-untyped-call]  # mcap: unannotated
     recovered = info(output)
     return RecordingInfo(
