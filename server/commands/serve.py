@@ -85,7 +85,7 @@ class _Server(uvicorn.Server):
         super().handle_exit(sig, frame)
 
 
-def _bind(settings: ConsoleSettings) -> socket.socket:
+def bind(settings: ConsoleSettings) -> socket.socket:
     family = socket.AF_INET6 if ":" in settings.host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     if args.no_record:
         settings = settings.model_copy(update={"record": None})
     settings = settings.with_token()
-    sock = _bind(settings)
+    sock = bind(settings)
     try:
         console = build_console(settings)
     except BaseException:

@@ -7,6 +7,7 @@ start-up and shutdown, and shutdown halts the robots before anything else.
 from __future__ import annotations
 
 import asyncio
+import time
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 
@@ -16,22 +17,37 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from server import __version__
-from server.console.routes import api, calibration, dashboard, live, match, pages
+from server.console.routes import api, calibration, dashboard, live, match, pages, recordings
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
+from server.recording.library import Library
 
 Builder = Callable[[ConsoleSettings], Console]
 
 
-def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> FastAPI:
-    """The app for ``settings`` (which must carry a token: see ``ConsoleSettings.with_token``)."""
+def create_app(
+    settings: ConsoleSettings, *, build: Builder = build_console, review: Library | None = None
+) -> FastAPI:
+    """The app for ``settings`` (which must carry a token: see ``ConsoleSettings.with_token``).
+
+    With ``review``, the app serves those recordings only: no loop, no devices, no 3D view.
+    """
     if not settings.token:
         raise ValueError("the console needs a token (ConsoleSettings.with_token())")
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        if review is not None:
+            app.state.library = review
+            try:
+                yield
+            finally:
+                review.close()
+            return
         console = await asyncio.to_thread(build, settings)
+        library = Library(settings.record, current=lambda: console.recorder)
+        app.state.library = library
         console.hub.attach(asyncio.get_running_loop())
         console.loop.start_thread()
         app.state.console = console
@@ -45,6 +61,7 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
             app.state.console = None
             app.state.viser = None
             await asyncio.to_thread(console.close)
+            library.close()
             if viser is not None:
                 await asyncio.to_thread(viser.close)
 
@@ -56,6 +73,10 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
         lifespan=lifespan,
     )
     app.state.token = settings.token
+    app.state.allowed_origins = settings.allowed_origins
+    app.state.review = review is not None
+    app.state.started_ns = time.monotonic_ns()
+    app.state.library = None
     app.state.console = None
     app.state.viser = None
     app.add_exception_handler(RequestValidationError, _validation_error)
@@ -65,6 +86,7 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
         match.router,
         calibration.router,
         live.router,
+        recordings.router,
         pages.router,
     ):
         app.include_router(router)

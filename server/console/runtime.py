@@ -4,7 +4,7 @@ recorder, loop and the stream's broadcaster. Built in the app's lifespan, never 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from server import __version__
@@ -17,6 +17,7 @@ from server.errors import UserError
 from server.maps.planner import Planner, warm_up
 from server.radio.interface import RadioLink
 from server.radio.link import SerialLink
+from server.recording.backlog import Backlog, TickTee
 from server.recording.writer import Recorder
 
 
@@ -27,6 +28,8 @@ class Console:
     hub: Broadcaster
     recorder: Recorder | None
     started_ns: int
+    backlog: Backlog = field(default_factory=Backlog)
+    """The last 30 s of ticks, for instant replay."""
     closed: bool = False
 
     @property
@@ -65,21 +68,14 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         source.close()
         raise
     hub = Broadcaster() if hub is None else hub
+    backlog = Backlog()
     recorder = None
     if settings.record is not None:
-        try:
-            recorder = Recorder(
-                settings.record,
-                metadata={
-                    "source": str(spec),
-                    "radio": settings.radio,
-                    "version": __version__,
-                },
-            )
-        except OSError as error:
-            radio.close()
-            source.close()
-            raise UserError(f"--record {settings.record}: cannot write there ({error})") from None
+        # A folder that cannot be written raises the recorder's alarm; the match still starts.
+        recorder = Recorder(
+            settings.record,
+            metadata={"source": str(spec), "radio": settings.radio, "version": __version__},
+        )
     warm_up()  # the first tick must not wait for numba to compile the planner
     loop = MatchLoop(
         source,
@@ -87,7 +83,7 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         radio,
         planner=Planner(),
         publisher=hub,
-        recorder=recorder,
+        recorder=TickTee(backlog, recorder),
         initial=initial,
         fps=settings.fps,
         stale_after_ms=settings.stale_after_ms,
@@ -95,4 +91,4 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
     )
     if recorder is not None:
         recorder.record_params(time.monotonic_ns(), loop.params, {}, "start")
-    return Console(settings, loop, hub, recorder, time.monotonic_ns())
+    return Console(settings, loop, hub, recorder, time.monotonic_ns(), backlog)

@@ -18,9 +18,19 @@ from server.sim.opponents import LAYOUTS
 _STRICT = ConfigDict(extra="forbid", strict=True)
 
 
+class RecorderHealth(BaseModel):
+    status: Literal["recording", "failed", "closed"]
+    path: str | None
+    written: int
+    dropped: int
+    alarm: str | None
+    """Why the recording stopped (a full disk, a read-only or lost folder); the match goes on."""
+
+
 class Health(BaseModel):
     status: Literal["ok", "degraded"]
-    """``degraded``: vision is stale, the radio link is down or the loop has stopped."""
+    """``degraded``: vision is stale, the radio link is down, the loop has stopped, or an alarm
+    is raised (see ``alarms``)."""
     version: str
     source: str
     radio: str
@@ -32,6 +42,11 @@ class Health(BaseModel):
     loop_alive: bool
     loop_errors: int
     recording: str | None
+    recorder: RecorderHealth | None = None
+    alarms: list[str] = []
+    """What needs the operator's attention, one line each (the recorder's alarm)."""
+    mode: Literal["live", "review"] = "live"
+    """``review``: ``maps-console replay``, recordings only (no loop, no radio)."""
     uptime_s: float
     stream_clients: int
     stream_lagging: int
@@ -178,3 +193,69 @@ class Subscribe(BaseModel):
 
     type: Literal["subscribe"]
     fields: list[str]
+
+
+# --- recordings and replay (DESIGN.md §4) -------------------------------------------------------
+
+
+class Score(BaseModel):
+    model_config = ConfigDict(populate_by_name=True)
+    goals_for: int = Field(serialization_alias="for")
+    goals_against: int = Field(serialization_alias="against")
+
+
+class RecordingOut(BaseModel):
+    name: str
+    start_ns: int | None
+    end_ns: int | None
+    duration_s: float
+    size_bytes: int
+    finished: bool
+    status: Literal["finished", "recovered", "unfinished", "damaged"]
+    """``unfinished``: a ``.part`` being written or left by a crash (``recordings recover``);
+    ``damaged``: not readable as a recording (``reason`` says why)."""
+    reason: str | None
+    started_utc: str | None
+    version: str | None
+    current: bool
+    """The recording this console is writing now."""
+    score: Score
+    events: int
+
+
+class RecordingsOut(BaseModel):
+    recordings: list[RecordingOut]
+    recording: bool
+    """Whether this console is recording (False in review mode or with recording off)."""
+    current: str | None
+
+
+class EventsOut(BaseModel):
+    events: list[Event]
+
+
+class FrameOut(BaseModel):
+    t_ns: int
+    seq: int
+    world: dict[str, Any]
+    plan: dict[str, Any] | None
+    params: dict[str, float]
+    state: str
+    events: list[Event]
+
+
+class WhatIfIn(BaseModel):
+    """One moment (``t_ns``), a range (``from_ns``, ``to_ns``) or, with neither, the whole
+    recording, re-planned with ``params`` on top of the weights in force at each tick."""
+
+    model_config = _STRICT
+    t_ns: int | None = Field(None, ge=0)
+    from_ns: int | None = Field(None, ge=0)
+    to_ns: int | None = Field(None, ge=0)
+    params: dict[str, float] = Field(default_factory=dict, max_length=200)
+
+
+class BookmarkIn(BaseModel):
+    model_config = _STRICT
+    t_ns: int = Field(ge=0)
+    label: str = Field("", max_length=120)

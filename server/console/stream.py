@@ -104,6 +104,24 @@ def select_field(fields: Inspection, key: FieldKey) -> WorkingField | None:
     return found
 
 
+def accept_keys(keys: list[object]) -> tuple[list[str], dict[str, str]]:
+    """A client's requested field keys: (accepted, {rejected key: why}), at most
+    ``MAX_SUBSCRIPTIONS`` of them."""
+    accepted: list[str] = []
+    rejected: dict[str, str] = {}
+    for raw in keys[:64]:  # a bound on the work one message can ask for
+        try:
+            key = str(parse_field_key(raw))
+        except SubscriptionError as error:
+            rejected[str(raw)[:60]] = str(error)
+            continue
+        if len(accepted) >= MAX_SUBSCRIPTIONS:
+            rejected[key] = f"at most {MAX_SUBSCRIPTIONS} fields per client"
+        elif key not in accepted:
+            accepted.append(key)
+    return accepted, rejected
+
+
 # --- encoding (and decoding, side by side) ---------------------------------------------------
 
 
@@ -343,18 +361,7 @@ class Broadcaster:
 
     def subscribe(self, client: Client, keys: list[object]) -> tuple[list[str], dict[str, str]]:
         """Replace a client's subscriptions; returns (accepted keys, {rejected key: why})."""
-        accepted: list[str] = []
-        rejected: dict[str, str] = {}
-        for raw in keys[:64]:  # a bound on the work one message can ask for
-            try:
-                key = str(parse_field_key(raw))
-            except SubscriptionError as error:
-                rejected[str(raw)[:60]] = str(error)
-                continue
-            if len(accepted) >= MAX_SUBSCRIPTIONS:
-                rejected[key] = f"at most {MAX_SUBSCRIPTIONS} fields per client"
-            elif key not in accepted:
-                accepted.append(key)
+        accepted, rejected = accept_keys(keys)
         client.keys = tuple(accepted)
         self._refresh_keys()
         return accepted, rejected

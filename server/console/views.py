@@ -9,7 +9,8 @@ from server.console import schemas
 from server.console.runtime import Console
 from server.console.stream import FIELD_KINDS, PER_ROBOT, PROTOCOL_VERSION
 from server.console.ticks import SimStatus, Tick
-from server.maps.params import params_schema
+from server.field import FieldSpec
+from server.maps.params import Params, params_schema
 from server.maps.planner import inspect_fields
 from server.snapshot import FIELD_KEYS, plan_to_dict, world_to_dict
 
@@ -56,8 +57,12 @@ def health(console: Console) -> schemas.Health:
     alive = loop.running
     recorder = console.recorder
     clients, lagging = console.hub.lag()
+    recorder_health = None if recorder is None else recorder.health()
+    alarms = (
+        [] if recorder_health is None or recorder_health.alarm is None else [recorder_health.alarm]
+    )
     return schemas.Health(
-        status="ok" if alive and not stale and link_up else "degraded",
+        status="ok" if alive and not stale and link_up and not alarms else "degraded",
         version=__version__,
         source=console.source_name,
         radio=console.settings.radio,
@@ -69,9 +74,35 @@ def health(console: Console) -> schemas.Health:
         loop_alive=alive,
         loop_errors=loop.errors,
         recording=None if recorder is None else recorder.path.name,
+        recorder=None
+        if recorder_health is None
+        else schemas.RecorderHealth(**recorder_health.as_dict()),
+        alarms=alarms,
         uptime_s=round((time.monotonic_ns() - console.started_ns) / 1e9, 3),
         stream_clients=clients,
         stream_lagging=lagging,
+    )
+
+
+def review_health(started_ns: int) -> schemas.Health:
+    """Review mode (``maps-console replay``): recordings only, nothing live to be unwell."""
+    return schemas.Health(
+        status="ok",
+        version=__version__,
+        source="review",
+        radio="none",
+        state="review",
+        loop_hz=0.0,
+        ticks=0,
+        vision_stale=False,
+        radio_link_up=False,
+        loop_alive=False,
+        loop_errors=0,
+        recording=None,
+        mode="review",
+        uptime_s=round((time.monotonic_ns() - started_ns) / 1e9, 3),
+        stream_clients=0,
+        stream_lagging=0,
     )
 
 
@@ -85,11 +116,17 @@ def hello(console: Console) -> schemas.Hello:
     loop = console.loop
     tick = loop.latest
     spec = tick.world.field if tick is not None else loop.pipeline.tracker.field
+    return hello_for(spec, loop.params, tick)
+
+
+def hello_for(spec: FieldSpec, params: Params, tick: Tick | None) -> schemas.Hello:
+    """The stream's hello for a field, the weights in force and the newest tick (live or
+    replayed: both streams start the same way)."""
     ids = sorted(r.id for r in tick.world.home) if tick is not None else []
     return schemas.Hello(
         protocol=PROTOCOL_VERSION,
         field={key: getattr(spec, key) for key in FIELD_KEYS},
-        params=params(console).params,
+        params=[schemas.ParamSpecOut(**p) for p in params_schema(params)],
         fields={
             "kinds": list(FIELD_KINDS),
             "per_robot": list(PER_ROBOT),

@@ -114,8 +114,8 @@ class RecordingReader:
         by_seq: dict[int, TickRecord] = {}
         for _, channel, message in self._reader.iter_messages(
             topics=_FRAME_TOPICS,
-            start_time=chunk.message_start_time,
-            end_time=chunk.message_end_time + 1,
+            starting_at=chunk.message_start_time,
+            ending_at=chunk.message_end_time,
             log_time_order=False,
         ):
             body = orjson.loads(message.data)
@@ -246,3 +246,11 @@ class RecordingReader:
                 for _, _, message in self._reader.iter_messages(topics=[topics.EVENTS])
             ]
         return sorted(found, key=lambda e: e.t_ns)
+
+    def tick_after(self, t_ns: int) -> Tick | None:
+        rec = self.record_after(t_ns)
+        return None if rec is None else self.build(rec)
+
+    def tick_before(self, t_ns: int) -> Tick | None:
+        rec = self.record_before(t_ns)
+        return None if rec is None else self.build(rec)

@@ -31,7 +31,8 @@ def world_body(world: WorldState, digits: int | None = None) -> Body:
     """The world snapshot of DESIGN.md §3 with every value the planner reads (velocities, ages);
     exact, or rounded to ``digits`` decimals for a world nobody plans on."""
     if digits is not None:
-        return _rounded(world_body(world), digits)
+        rounded: Body = _rounded(world_body(world), digits)
+        return rounded
     ball = world.ball
     return {
         "t_ns": world.t_ns,

@@ -4,20 +4,22 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, Body, HTTPException, status
+from fastapi import APIRouter, Body, HTTPException, Request, status
 
 from server.console import schemas, views
-from server.console.routes.deps import Authorised, ConsoleDep, in_loop
+from server.console.routes.deps import Authorised, ConsoleDep, get_console, in_loop
 from server.maps.params import DEFAULT_PARAMS, ParamError, Params
-from server.recording.writer import PART_SUFFIX
 
 router = APIRouter(prefix="/api")
 
 
 @router.get("/health", tags=["console"])
-async def health(console: ConsoleDep) -> schemas.Health:
-    """Loop rate, source, radio link and vision staleness; ``ok`` when all is well."""
-    return views.health(console)
+async def health(request: Request) -> schemas.Health:
+    """Loop rate, source, radio link, vision staleness and alarms; ``ok`` when all is well."""
+    console = getattr(request.app.state, "console", None)
+    if console is None and getattr(request.app.state, "review", False):
+        return views.review_health(request.app.state.started_ns)
+    return views.health(get_console(request))
 
 
 @router.get("/state", tags=["console"])
@@ -65,23 +67,3 @@ async def _apply(
         return views.params(console)
 
     return await in_loop(console, apply)
-
-
-@router.get("/recordings", tags=["recordings"])
-def recordings(console: ConsoleDep) -> schemas.Recordings:
-    """The recordings on disk (replay is served by a later version)."""
-    folder = console.settings.record
-    recorder = console.recorder
-    files: list[schemas.Recording] = []
-    if folder is not None and folder.is_dir():
-        for path in sorted(folder.iterdir()):
-            if path.name.endswith((".mcap", ".mcap" + PART_SUFFIX)) and path.is_file():
-                complete = path.suffix == ".mcap"
-                files.append(
-                    schemas.Recording(name=path.name, bytes=path.stat().st_size, complete=complete)
-                )
-    return schemas.Recordings(
-        recording=recorder is not None,
-        current=None if recorder is None else recorder.path.name,
-        files=files,
-    )

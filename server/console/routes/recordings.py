@@ -1,0 +1,285 @@
+"""Recordings and replay (DESIGN.md §4): the list, a recording's events, the frame at a time,
+what-if re-planning, bookmarks, and ``WS /ws/replay``. Served live and in review mode alike.
+
+A name is checked by the library before any file is touched (404 for anything that is not a
+recording of its folder); a file that cannot be replayed answers 409 with the reason.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+from typing import Annotated, Any
+
+from fastapi import (
+    APIRouter,
+    Depends,
+    HTTPException,
+    Query,
+    Request,
+    WebSocket,
+    WebSocketDisconnect,
+    status,
+)
+
+from server.console import schemas, views
+from server.console.replay import FrameSource, ReplayError, ReplaySession
+from server.console.routes.deps import Authorised
+from server.console.security import origin_allowed
+from server.console.stream import accept_keys
+from server.console.ticks import LoopEvent
+from server.maps.params import ParamError
+from server.recording import whatif
+from server.recording.catalogue import RecordingError
+from server.recording.library import Entry, Library, NoSuchRecordingError
+from server.recording.reader import RecordingReader
+from server.snapshot import plan_to_dict, world_to_dict
+
+router = APIRouter(tags=["recordings"])
+LIVE = "live"
+"""The name of the live backlog (the last 30 s) in ``/ws/replay``: instant replay."""
+SEND_EVERY_S = 1 / 60
+MAX_CLIENT_MESSAGE_BYTES = 4096
+
+
+def get_library(request: Request) -> Library:
+    library: Library | None = getattr(request.app.state, "library", None)
+    if library is None:
+        raise HTTPException(status.HTTP_503_SERVICE_UNAVAILABLE, "no recordings are served")
+    return library
+
+
+LibraryDep = Annotated[Library, Depends(get_library)]
+
+
+def _reader(library: Library, name: str) -> RecordingReader:
+    try:
+        return library.reader(name)
+    except NoSuchRecordingError as error:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(error)) from None
+    except RecordingError as error:
+        raise HTTPException(status.HTTP_409_CONFLICT, str(error)) from None
+
+
+def _event(event: LoopEvent) -> schemas.Event:
+    return schemas.Event(t_ns=event.t_ns, kind=event.kind, detail=event.detail)
+
+
+def _entry(entry: Entry) -> schemas.RecordingOut:
+    info = entry.info
+    match = info.metadata.get("match", {})
+    return schemas.RecordingOut(
+        name=info.path.name,
+        start_ns=info.start_ns,
+        end_ns=info.end_ns,
+        duration_s=round(info.duration_s, 3),
+        size_bytes=info.size_bytes,
+        finished=info.finished,
+        status=info.status,
+        reason=info.reason,
+        started_utc=match.get("started_utc"),
+        version=match.get("version"),
+        current=entry.current,
+        score=schemas.Score(goals_for=entry.goals_for, goals_against=entry.goals_against),
+        events=entry.events,
+    )
+
+
+@router.get("/api/recordings", response_model_by_alias=True)
+async def recordings(request: Request, library: LibraryDep) -> schemas.RecordingsOut:
+    """Every recording: finished, recovered, unfinished (``.part``) or damaged, with why."""
+    entries = await asyncio.to_thread(library.entries)
+    recorder = library.current()
+    return schemas.RecordingsOut(
+        recordings=[_entry(e) for e in entries],
+        recording=recorder is not None and recorder.alarm is None,
+        current=None if recorder is None else recorder.path.name,
+    )
+
+
+@router.get("/api/recordings/{name}/events")
+async def events(name: str, library: LibraryDep) -> schemas.EventsOut:
+    """Goals, free balls, locks, halts, failures, parameter changes, bookmarks, alarms."""
+    try:
+        found = await asyncio.to_thread(library.events, name)
+    except NoSuchRecordingError as error:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(error)) from None
+    except RecordingError as error:
+        raise HTTPException(status.HTTP_409_CONFLICT, str(error)) from None
+    return schemas.EventsOut(events=[_event(e) for e in found])
+
+
+@router.get("/api/recordings/{name}/frame")
+async def frame(
+    name: str, library: LibraryDep, t_ns: Annotated[int, Query(ge=0)]
+) -> schemas.FrameOut:
+    """The newest recorded tick at or before log time ``t_ns``."""
+    reader = _reader(library, name)
+    tick = await asyncio.to_thread(reader.tick_at, t_ns)
+    if tick is None:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"{name}: no ticks recorded")
+    return schemas.FrameOut(
+        t_ns=tick.t_ns,
+        seq=tick.seq,
+        world=world_to_dict(tick.world),
+        plan=None if tick.plan is None else plan_to_dict(tick.plan),
+        params=tick.params.as_dict(),
+        state=tick.state.value,
+        events=[_event(e) for e in tick.events],
+    )
+
+
+@router.post("/api/recordings/{name}/whatif")
+async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> dict[str, Any]:
+    """Re-plan the recorded worlds with ``params`` on top; with ``{}`` nothing changes."""
+    reader = _reader(library, name)
+    try:
+        reader.params_at(0).updated(body.params)  # one clear 422 before any work
+    except ParamError as error:
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, f"params.{error}") from None
+    if body.t_ns is not None:
+        rec = await asyncio.to_thread(reader.record_at, body.t_ns)
+        ticks = [] if rec is None else [rec]
+        result = await asyncio.to_thread(
+            whatif.replan, ticks, reader.params_at, body.params, keep_all=True
+        )
+    else:
+        lo, hi = body.from_ns, body.to_ns
+        if lo is not None and hi is not None and hi < lo:
+            raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, "to_ns is before from_ns")
+        result = await asyncio.to_thread(
+            lambda: whatif.replan(reader.records(lo, hi), reader.params_at, body.params)
+        )
+    return result.as_dict()
+
+
+@router.post("/api/recordings/{name}/bookmarks", dependencies=Authorised)
+async def bookmark(name: str, body: schemas.BookmarkIn, library: LibraryDep) -> schemas.Event:
+    """A bookmark at ``t_ns`` (the token guards it, as every change does)."""
+    try:
+        event = await asyncio.to_thread(library.add_bookmark, name, body.t_ns, body.label)
+    except NoSuchRecordingError as error:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(error)) from None
+    return _event(event)
+
+
+# --- WS /ws/replay -------------------------------------------------------------------------------
+
+
+def _source(websocket: WebSocket, name: str) -> FrameSource:
+    if name == LIVE:
+        console = getattr(websocket.app.state, "console", None)
+        if console is None:
+            raise NoSuchRecordingError("no live match here (review mode)")
+        backlog: FrameSource = console.backlog
+        return backlog
+    library: Library | None = getattr(websocket.app.state, "library", None)
+    if library is None:
+        raise NoSuchRecordingError("no recordings are served")
+    return library.reader(name)
+
+
+@router.websocket("/ws/replay")
+async def replay(websocket: WebSocket, name: str = "") -> None:
+    extra = getattr(websocket.app.state, "allowed_origins", ())
+    if not origin_allowed(websocket, extra):
+        await websocket.close(code=status.WS_1008_POLICY_VIOLATION)
+        return
+    await websocket.accept()
+    try:
+        source = await asyncio.to_thread(_source, websocket, name)
+    except (NoSuchRecordingError, RecordingError) as error:
+        await websocket.send_text(json.dumps({"type": "error", "message": str(error)}))
+        await websocket.close(code=status.WS_1008_POLICY_VIOLATION)
+        return
+    session = ReplaySession(source)
+    first = await asyncio.to_thread(source.tick_at, source.start_ns)
+    params = first.params if first is not None else None
+    spec = first.world.field if first is not None else None
+    if spec is None or params is None:
+        await websocket.send_text(json.dumps({"type": "error", "message": "nothing recorded"}))
+        await websocket.close()
+        return
+    hello = views.hello_for(spec, params, first).model_dump()
+    hello["replay"] = {"name": name, **session.status()}
+    await websocket.send_text(json.dumps(hello))
+    inbox: asyncio.Queue[str | None] = asyncio.Queue(64)
+    reader = asyncio.create_task(_read(websocket, inbox))
+    try:
+        await _drive(websocket, session, inbox)
+    except (WebSocketDisconnect, RuntimeError, OSError):
+        pass  # the client went away mid-send
+    finally:
+        reader.cancel()
+        with contextlib.suppress(asyncio.CancelledError, Exception):
+            await reader
+
+
+async def _drive(
+    websocket: WebSocket, session: ReplaySession, inbox: asyncio.Queue[str | None]
+) -> None:
+    while True:
+        try:
+            text = await asyncio.wait_for(inbox.get(), SEND_EVERY_S)
+        except TimeoutError:
+            text = ""
+        if text is None:
+            return
+        if text:
+            reply = _handle(session, text)
+            if reply is not None:
+                await websocket.send_text(json.dumps(reply))
+        was_playing = session.playing
+        tick = await asyncio.to_thread(session.advance)
+        if tick is not None:
+            await websocket.send_bytes(await asyncio.to_thread(session.frame, tick))
+        if was_playing and not session.playing:
+            await websocket.send_text(json.dumps(session.status()))
+
+
+def _handle(session: ReplaySession, text: str) -> dict[str, Any] | None:
+    if len(text) > MAX_CLIENT_MESSAGE_BYTES:
+        return {
+            "type": "error",
+            "message": f"messages are at most {MAX_CLIENT_MESSAGE_BYTES} bytes",
+        }
+    try:
+        request = json.loads(text)
+    except json.JSONDecodeError as error:
+        return {"type": "error", "message": f"malformed JSON: {error.msg}"}
+    if not isinstance(request, dict):
+        return {"type": "error", "message": "expected a JSON object"}
+    if request.get("type") == "subscribe":
+        return _subscribe(session, request.get("fields"))
+    try:
+        session.handle(request)
+    except ReplayError as error:
+        return {"type": "error", "message": str(error)}
+    return session.status()
+
+
+def _subscribe(session: ReplaySession, fields: object) -> dict[str, Any]:
+    if not isinstance(fields, list):
+        return {"type": "error", "message": "fields: expected a list of field keys"}
+    accepted, rejected = accept_keys(fields)
+    session.keys = tuple(accepted)
+    session.sent_seq = None  # send the frame under the cursor again, with its fields
+    return {"type": "subscribed", "fields": accepted, "rejected": rejected}
+
+
+async def _read(websocket: WebSocket, inbox: asyncio.Queue[str | None]) -> None:
+    try:
+        while True:
+            message = await websocket.receive()
+            if message["type"] == "websocket.disconnect":
+                break
+            text = message.get("text")
+            if text is None:
+                text = json.dumps({"op": "binary"})  # answered with an error, not a drop
+            await inbox.put(text)
+    except (WebSocketDisconnect, RuntimeError, OSError):
+        pass
+    finally:
+        with contextlib.suppress(asyncio.QueueFull):
+            inbox.put_nowait(None)

@@ -1,0 +1,115 @@
+"""What-if: re-plan recorded worlds with other weights and say which decisions change.
+
+Each recorded tick is planned again from what the planner knew then (the world, the weights in
+force, and its memory going into the tick) with the overrides on top, by the fast path the loop
+itself uses (proven equal to the reference), so with no overrides nothing changes, exactly. A
+robot's decision is its command and its target; any difference counts as a change.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+from server.maps.params import Params
+from server.maps.planner import plan_step
+from server.recording import records
+from server.recording.reader import TickRecord
+from server.snapshot import plan_to_dict
+from server.world import Plan
+
+FRAMES_KEPT = 500
+"""A range reports every changed frame up to this many (the counts cover them all)."""
+
+
+def changed_robots(recorded: Plan, replanned: Plan) -> list[int]:
+    """Robots whose command or target differs (a robot only in one plan counts as changed)."""
+    before = {r.id: r for r in recorded.robots}
+    after = {r.id: r for r in replanned.robots}
+    out = []
+    for rid in sorted(before.keys() | after.keys()):
+        a, b = before.get(rid), after.get(rid)
+        decided = None if a is None else (a.command, a.target_x_m, a.target_y_m)
+        redecided = None if b is None else (b.command, b.target_x_m, b.target_y_m)
+        if decided is None or decided != redecided:
+            out.append(rid)
+    return out
+
+
+@dataclass
+class WhatIf:
+    frames: list[dict[str, Any]] = field(default_factory=list)
+    planned: int = 0
+    changed: int = 0
+    per_robot_planned: dict[int, int] = field(default_factory=dict)
+    per_robot_changed: dict[int, int] = field(default_factory=dict)
+    truncated: bool = False
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "frames": self.frames,
+            "frames_planned": self.planned,
+            "frames_changed": self.changed,
+            "changed_fraction": self.changed / self.planned if self.planned else 0.0,
+            "per_robot": {
+                str(rid): {
+                    "planned": n,
+                    "changed": self.per_robot_changed.get(rid, 0),
+                    "changed_fraction": self.per_robot_changed.get(rid, 0) / n,
+                }
+                for rid, n in sorted(self.per_robot_planned.items())
+            },
+            "truncated": self.truncated,
+        }
+
+
+def replan(
+    ticks: Iterable[TickRecord],
+    params_at: Any,
+    overrides: dict[str, float],
+    *,
+    keep_all: bool = False,
+) -> WhatIf:
+    """Re-plan every tick that MAPS planned; ``params_at(rev)`` gives the weights of a revision.
+
+    ``keep_all`` keeps every frame in the answer (a single moment), otherwise only changed ones.
+    """
+    out = WhatIf()
+    weights: dict[int, Params] = {}
+    for rec in ticks:
+        if rec.plan is None or rec.status is None or rec.world is None:
+            continue
+        if not rec.status.get("coordination", True):
+            continue  # the control arm planned this tick, not MAPS
+        rev = int(rec.status.get("params_rev", 0))
+        params = weights.get(rev)
+        if params is None:
+            params = weights[rev] = params_at(rev).updated(overrides)
+        world = records.world_from_body(rec.world["world"])
+        recorded = records.plan_from_body(rec.plan["plan"])
+        memory = records.memory_from_body(rec.plan.get("memory"))
+        replanned = plan_step(world, params, memory).plan
+        changed = changed_robots(recorded, replanned)
+        out.planned += 1
+        for robot in recorded.robots:
+            out.per_robot_planned[robot.id] = out.per_robot_planned.get(robot.id, 0) + 1
+        for rid in changed:
+            out.per_robot_changed[rid] = out.per_robot_changed.get(rid, 0) + 1
+        if changed:
+            out.changed += 1
+        if keep_all or changed:
+            if len(out.frames) < FRAMES_KEPT:
+                out.frames.append(
+                    {
+                        "t_ns": rec.t_ns,
+                        "seq": rec.seq,
+                        "recorded": plan_to_dict(recorded),
+                        "replanned": plan_to_dict(replanned),
+                        "changed": bool(changed),
+                        "changed_robots": changed,
+                    }
+                )
+            else:
+                out.truncated = True
+    return out

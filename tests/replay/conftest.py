@@ -1,0 +1,84 @@
+"""A real recording for the replay tests: ten simulated seconds through the match loop and its
+recorder on a manual clock, with the operator's actions in it (a weight change, a pause, a
+failure, a halt), and the frames the loop published kept to compare with."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from server.console.app import create_app
+from server.console.clock import ManualClock
+from server.console.loop import MatchLoop
+from server.console.settings import ConsoleSettings
+from server.console.sources import SimRadio, SimSource
+from server.console.ticks import Tick
+from server.recording.library import Library
+from server.recording.writer import Recorder
+from tests.console.servers import TOKEN
+
+TICKS = 600
+
+
+@dataclass
+class Published:
+    ticks: list[Tick] = field(default_factory=list)
+
+    def publish(self, tick: Tick) -> None:
+        self.ticks.append(tick)
+
+    def wants_fields(self) -> bool:
+        return True
+
+
+@dataclass(frozen=True)
+class Recorded:
+    path: Path
+    published: list[Tick] = field(repr=False)
+
+
+@pytest.fixture(scope="session")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> Recorded:
+    folder = tmp_path_factory.mktemp("replay")
+    recorder = Recorder(folder, metadata={"source": "sim"})
+    source = SimSource()
+    clock = ManualClock(start_ns=1_000_000_000)
+    published = Published()
+    loop = MatchLoop(
+        source,
+        source.calibration(),
+        SimRadio(source),
+        clock=clock,
+        recorder=recorder,
+        publisher=published,
+    )
+    recorder.record_params(clock.now_ns(), loop.params, {}, "start")
+    for i in range(TICKS):
+        if i == 120:
+            change = {"base_ramp_height": 55.0}
+            loop.set_params(loop.params.updated(change), change, "api")
+        if i == 200:
+            loop.call(loop.pause)
+        if i == 260:
+            loop.call(loop.start)
+        if i == 300:
+            loop.call(lambda: loop.set_failure(2, True))
+        if i == 420:
+            loop.halt_now("operator")
+        if i == 450:
+            loop.call(loop.start)
+        loop.tick()
+        clock.advance(loop.period_ns)
+    return Recorded(recorder.close(), published.ticks)
+
+
+@pytest.fixture
+def review(recorded: Recorded) -> Iterator[TestClient]:
+    settings = ConsoleSettings(token=TOKEN, viser_port=-1)
+    app = create_app(settings, review=Library(recorded.path.parent))
+    with TestClient(app) as client:
+        yield client
