@@ -149,15 +149,20 @@ class Library:
 
     # --- events and bookmarks ---------------------------------------------------------------
 
-    def events(self, name: str) -> list[LoopEvent]:
-        path = self.resolve(name)
+    def _recording_now(self, name: str) -> Recorder | None:
+        """The recorder writing ``name`` now (whose file may be missing: its disk failed)."""
         recorder = self.current()
-        if recorder is not None and path in (recorder.path, recorder.part_path):
-            found = list(recorder.events)  # in memory: the file has no index yet
-        elif path.name.endswith(PART_SUFFIX):
-            found = []
-        else:
-            found = self.reader(name).events()
+        if recorder is not None and name in (recorder.path.name, recorder.part_path.name):
+            return recorder
+        return None
+
+    def events(self, name: str) -> list[LoopEvent]:
+        recorder = self._recording_now(name)
+        if recorder is not None:
+            # In memory: the file has no index yet, or the disk could not take it.
+            return sorted(recorder.events, key=lambda e: e.t_ns)
+        path = self.resolve(name)
+        found = [] if path.name.endswith(PART_SUFFIX) else self.reader(name).events()
         return sorted([*found, *self._bookmarks(path)], key=lambda e: e.t_ns)
 
     def _bookmarks(self, path: Path) -> list[LoopEvent]:
@@ -176,15 +181,15 @@ class Library:
         return out
 
     def add_bookmark(self, name: str, t_ns: int, label: str) -> LoopEvent:
-        path = self.resolve(name)
         event = LoopEvent(t_ns, "bookmark", label[:LABEL_MAX])
-        recorder = self.current()
-        if recorder is not None and path in (recorder.path, recorder.part_path):
+        recorder = self._recording_now(name)
+        if recorder is not None:
             recorder.record_event(event)
-        else:
-            side = path.with_name(path.name + BOOKMARKS_SUFFIX)
-            with side.open("ab") as out:
-                out.write(orjson.dumps(event.as_dict()) + b"\n")
+            return event
+        path = self.resolve(name)
+        side = path.with_name(path.name + BOOKMARKS_SUFFIX)
+        with side.open("ab") as out:
+            out.write(orjson.dumps(event.as_dict()) + b"\n")
         with self._lock:
             self._infos.pop(path, None)
         return event
