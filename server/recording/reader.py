@@ -102,6 +102,12 @@ class RecordingReader:
         with self._lock:
             self._stream.close()
 
+    def __enter__(self) -> RecordingReader:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     # --- the index ---------------------------------------------------------------------------
 
     def _read_chunk(self, i: int) -> list[TickRecord]:

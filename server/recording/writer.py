@@ -36,9 +36,10 @@ from server.maps.planner import inspect_fields
 from server.recording import foxglove, records, topics
 from server.world import Mode
 
-FLUSH_EVERY_S = 1.0
+FLUSH_EVERY_S = 0.5
 CHUNK_BYTES = 256 * 1024
-"""Larger than a second of a match, so chunks end at the one-second flushes."""
+"""Larger than half a second of a match, so chunks end at the flushes (a kill loses at most
+about half a second)."""
 QUEUE_TICKS = 600
 PART_SUFFIX = ".part"
 FIELDS_EVERY_TICKS = 6
