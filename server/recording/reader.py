@@ -18,9 +18,11 @@ from pathlib import Path
 from typing import Any, BinaryIO
 
 import orjson
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
-from mcap.records import ChunkIndex
+from mcap.records import Chunk, ChunkIndex, Message
+from mcap.stream_reader import breakup_chunk
 
 from server.console.ticks import LoopEvent, Tick
 from server.maps.params import DEFAULT_PARAMS, ParamError, Params
@@ -42,6 +44,26 @@ class TickRecord:
     plan: dict[str, Any] | None = None
     radio_tx: bytes = b""
     events: list[LoopEvent] = field(default_factory=list)
+
+
+def _add(rec: TickRecord, topic: str, body: dict[str, Any]) -> None:
+    if topic == topics.TICK:
+        rec.status, rec.t_ns = body, body["t_ns"]
+    elif topic == topics.WORLD:
+        rec.world = body
+    elif topic == topics.PLAN:
+        rec.plan = body
+    elif topic == topics.RADIO_TX:
+        rec.radio_tx = records.base64_bytes(body["data"])
+    elif topic == topics.EVENTS:
+        rec.events.append(records.event_from_body(body))
+
+
+def _merge(rec: TickRecord, rest: TickRecord) -> None:
+    rec.world = rec.world if rec.world is not None else rest.world
+    rec.plan = rec.plan if rec.plan is not None else rest.plan
+    rec.radio_tx = rec.radio_tx or rest.radio_tx
+    rec.events.extend(rest.events)
 
 
 def check_format(metadata: dict[str, dict[str, str]], name: str) -> None:
@@ -89,7 +111,9 @@ class RecordingReader:
             summary.chunk_indexes, key=lambda c: (c.message_start_time, c.chunk_start_offset)
         )
         self._starts = [c.message_start_time for c in self._chunks]
-        self._topic_of = {cid: ch.topic for cid, ch in summary.channels.items()}
+        self._frame_topic = {
+            cid: ch.topic for cid, ch in summary.channels.items() if ch.topic in _FRAME_TOPICS
+        }
         stats = summary.statistics
         self.start_ns = stats.message_start_time if stats is not None else self._starts[0]
         self.end_ns = (
@@ -110,38 +134,51 @@ class RecordingReader:
 
     # --- the index ---------------------------------------------------------------------------
 
-    def _read_chunk(self, i: int) -> list[TickRecord]:
-        """Chunk ``i``'s ticks in order (from the cache when decoded lately)."""
-        cached = self._decoded.get(i)
-        if cached is not None:
-            self._decoded.move_to_end(i)
-            return cached
-        chunk = self._chunks[i]
+    def _partials(self, i: int) -> dict[int, TickRecord]:
+        """Chunk ``i``'s messages by tick (a tick cut by the chunk's edge is partial here)."""
+        index = self._chunks[i]
+        # The chunk at its offset, as mcap's seeking reader reads it (but this one chunk only).
+        try:
+            self._stream.seek(index.chunk_start_offset + 1 + 8)
+            chunk = Chunk.read(ReadDataStream(self._stream))
+            messages = breakup_chunk(chunk)
+        except (McapError, ValueError, struct.error, EOFError, OSError) as error:
+            raise RecordingError(
+                f"{self.path.name}: damaged chunk at byte {index.chunk_start_offset} "
+                f"({type(error).__name__})"
+            ) from None
         by_seq: dict[int, TickRecord] = {}
-        for _, channel, message in self._reader.iter_messages(
-            topics=_FRAME_TOPICS,
-            starting_at=chunk.message_start_time,
-            ending_at=chunk.message_end_time,
-            log_time_order=False,
-        ):
+        for message in messages:
+            if not isinstance(message, Message):
+                continue
+            topic = self._frame_topic.get(message.channel_id)
+            if topic is None:
+                continue  # Foxglove's topics and the stats: not part of a frame
             body = orjson.loads(message.data)
-            topic = channel.topic
             seq = body.get("seq")
             if not isinstance(seq, int):
                 continue  # an event from outside the loop (a bookmark): not part of a frame
             rec = by_seq.get(seq)
             if rec is None:
                 rec = by_seq[seq] = TickRecord(seq)
-            if topic == topics.TICK:
-                rec.status, rec.t_ns = body, body["t_ns"]
-            elif topic == topics.WORLD:
-                rec.world = body
-            elif topic == topics.PLAN:
-                rec.plan = body
-            elif topic == topics.RADIO_TX:
-                rec.radio_tx = records.base64_bytes(body["data"])
-            elif topic == topics.EVENTS:
-                rec.events.append(records.event_from_body(body))
+            _add(rec, topic, body)
+        return by_seq
+
+    def _read_chunk(self, i: int) -> list[TickRecord]:
+        """Chunk ``i``'s ticks in order (from the cache when decoded lately); a tick that
+        starts here and ends in the next chunk is completed from it."""
+        cached = self._decoded.get(i)
+        if cached is not None:
+            self._decoded.move_to_end(i)
+            return cached
+        by_seq = self._partials(i)
+        if by_seq and i + 1 < len(self._chunks):
+            last = by_seq[max(by_seq)]
+            planned = last.status is not None and last.status.get("planned", False)
+            if last.status is not None and (last.world is None or (planned and last.plan is None)):
+                rest = self._partials(i + 1).get(last.seq)
+                if rest is not None:
+                    _merge(last, rest)
         ticks = sorted(
             (r for r in by_seq.values() if r.status is not None and r.world is not None),
             key=lambda r: r.seq,

@@ -10,6 +10,7 @@ the planner knew, which is what makes what-if re-planning exact.
 from __future__ import annotations
 
 import base64
+from functools import lru_cache
 from typing import Any
 
 from server.console.ticks import LoopEvent, RunState, SimStatus, Tick, VisionHealth
@@ -76,6 +77,17 @@ def _rounded(value: Any, digits: int) -> Any:
     return value
 
 
+_ROLES = {role.value: role for role in Role}
+_COMMANDS = {command.value: command for command in Command}
+_MODES = {mode.value: mode for mode in Mode}
+
+
+@lru_cache(maxsize=16)
+def _field_spec(items: tuple[tuple[str, Any], ...]) -> FieldSpec:
+    # A match has one field: built and checked once, not once per tick.
+    return FieldSpec(**dict(items))
+
+
 def world_from_body(body: Body) -> WorldState:
     ball = body["ball"]
     return WorldState(
@@ -90,7 +102,7 @@ def world_from_body(body: Body) -> WorldState:
                 r["x"],
                 r["y"],
                 r.get("theta", 0.0),
-                Role(r["role"]),
+                _ROLES[r["role"]],
                 r.get("vx", 0.0),
                 r.get("vy", 0.0),
                 r.get("age_ns", 0),
@@ -101,7 +113,7 @@ def world_from_body(body: Body) -> WorldState:
             Opponent(o["x"], o["y"], o.get("vx", 0.0), o.get("vy", 0.0), o.get("age_ns", 0))
             for o in body["opponents"]
         ),
-        field=FieldSpec(**body["field"]),
+        field=_field_spec(tuple(body["field"].items())),
         t_ns=body.get("t_ns", 0),
     )
 
@@ -145,11 +157,15 @@ def plan_body(plan: Plan) -> Body:
 
 def plan_from_body(body: Body) -> Plan:
     return Plan(
-        Mode(body["mode"]),
+        _MODES[body["mode"]],
         body["kicker"],
         tuple(
             RobotPlan(
-                r["id"], Role(r["role"]), Command(r["command"]), r["target"]["x"], r["target"]["y"]
+                r["id"],
+                _ROLES[r["role"]],
+                _COMMANDS[r["command"]],
+                r["target"]["x"],
+                r["target"]["y"],
             )
             for r in body["robots"]
         ),
@@ -181,6 +197,7 @@ def status_body(tick: Tick, params_rev: int) -> Body:
         "t_ns": tick.t_ns,
         "state": tick.state.value,
         "sent": tick.sent,
+        "planned": tick.plan is not None,
         "coordination": tick.coordination,
         "loop_hz": tick.loop_hz,
         "timings": {k: [v.last_us, v.p50_us, v.p99_us] for k, v in tick.timings.items()},

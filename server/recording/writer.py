@@ -37,9 +37,9 @@ from server.recording import foxglove, records, topics
 from server.world import Mode
 
 FLUSH_EVERY_S = 0.5
-CHUNK_BYTES = 256 * 1024
-"""Larger than half a second of a match, so chunks end at the flushes (a kill loses at most
-about half a second)."""
+CHUNK_BYTES = 16 * 1024 * 1024
+"""Larger than anything the queue can hold, so chunks end only at the flushes, between ticks
+(a kill loses at most about half a second; a tick is never cut in two)."""
 QUEUE_TICKS = 600
 PART_SUFFIX = ".part"
 FIELDS_EVERY_TICKS = 6
@@ -118,6 +118,8 @@ class Recorder:
         self._writer: Writer | None = None
         self._channels: dict[str, int] = {}
         self._grid_schema = 0
+        self._log_ns = 0
+        self._flushed_log_ns = -1
         try:
             directory.mkdir(parents=True, exist_ok=True)
             self._file = opener(self.part_path)
@@ -179,6 +181,10 @@ class Recorder:
         self.events.append(event)
         self._put("event", event)
 
+    def pending(self) -> int:
+        """Records queued and not yet written."""
+        return self._queue.qsize()
+
     def take_alarms(self) -> list[LoopEvent]:
         out: list[LoopEvent] = []
         while self._alarms:
@@ -227,8 +233,13 @@ class Recorder:
                 continue
             try:
                 self._write(kind, item)
-                if time.monotonic() - last_flush >= FLUSH_EVERY_S:
+                # Half a second of the match or of the clock: chunks stay small to seek in when
+                # ticks come faster than real time (a benchmark, a recovery), and a kill loses
+                # little when they come slower.
+                match_due = self._log_ns - self._flushed_log_ns >= FLUSH_EVERY_S * 1e9
+                if match_due or time.monotonic() - last_flush >= FLUSH_EVERY_S:
                     last_flush = time.monotonic()
+                    self._flushed_log_ns = self._log_ns
                     self._writer.flush()  # type: ignore[no-untyped-call]  # mcap: unannotated
                     self._file_still_there()
             except OSError as error:  # a full or lost disk ends the recording, not the match
@@ -277,13 +288,17 @@ class Recorder:
             t_ns, body = item
             self._message(topics.PARAMS, t_ns, body)
         elif kind == "event":
-            self._message(topics.EVENTS, item.t_ns, records.event_body(item))
+            # Logged when made (a bookmark may point into the past): the chunks stay in time order.
+            self._message(topics.EVENTS, max(item.t_ns, self._log_ns), records.event_body(item))
         elif kind == "tick":
             tick, params_rev = item
             self._tick(tick, params_rev)
 
     def _tick(self, tick: Tick, params_rev: int) -> None:
         t_ns, seq = tick.t_ns, tick.seq
+        self._log_ns = t_ns
+        if self._flushed_log_ns < 0:
+            self._flushed_log_ns = t_ns
         self._message(topics.TICK, t_ns, records.status_body(tick, params_rev))
         world: dict[str, Any] = {"seq": seq, "world": records.world_body(tick.world)}
         every = self.fields_every_ticks

@@ -116,7 +116,10 @@ async def frame(
 ) -> schemas.FrameOut:
     """The newest recorded tick at or before log time ``t_ns``."""
     reader = _reader(library, name)
-    tick = await asyncio.to_thread(reader.tick_at, t_ns)
+    try:
+        tick = await asyncio.to_thread(reader.tick_at, t_ns)
+    except RecordingError as error:
+        raise HTTPException(status.HTTP_409_CONFLICT, str(error)) from None
     if tick is None:
         raise HTTPException(status.HTTP_404_NOT_FOUND, f"{name}: no ticks recorded")
     return schemas.FrameOut(
@@ -231,7 +234,12 @@ async def _drive(
             if reply is not None:
                 await websocket.send_text(json.dumps(reply))
         was_playing = session.playing
-        tick = await asyncio.to_thread(session.advance)
+        try:
+            tick = await asyncio.to_thread(session.advance)
+        except RecordingError as error:  # a damaged chunk: say so, stop there, stay connected
+            session.playing = False
+            await websocket.send_text(json.dumps({"type": "error", "message": str(error)}))
+            continue
         if tick is not None:
             await websocket.send_bytes(await asyncio.to_thread(session.frame, tick))
         if was_playing and not session.playing:
