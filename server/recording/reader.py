@@ -20,9 +20,10 @@ from typing import Any, BinaryIO
 import orjson
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
+from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
-from mcap.records import Chunk, ChunkIndex, Message
-from mcap.stream_reader import breakup_chunk
+from mcap.records import Chunk, ChunkIndex
+from mcap.stream_reader import get_chunk_data_stream
 
 from server.console.ticks import LoopEvent, Tick
 from server.maps.params import DEFAULT_PARAMS, ParamError, Params
@@ -44,6 +45,33 @@ class TickRecord:
     plan: dict[str, Any] | None = None
     radio_tx: bytes = b""
     events: list[LoopEvent] = field(default_factory=list)
+
+
+_RECORD = struct.Struct("<BQ")
+_MESSAGE_CHANNEL = struct.Struct("<H")
+_MESSAGE_HEAD = 2 + 4 + 8 + 8
+"""A Message record's channel id, sequence, log time and publish time (MCAP spec), then data."""
+
+
+def _frame_messages(data: bytes, wanted: dict[int, str]) -> Iterator[tuple[str, memoryview]]:
+    """(topic, data) of the chunk's messages on the ``wanted`` channels, in file order.
+
+    mcap's own chunk reader builds an object for every record, the Foxglove topics' too, which
+    was most of a seek's time; this walks the records by the spec's layout and skips the rest.
+    """
+    view = memoryview(data)
+    pos, end = 0, len(data)
+    while pos + _RECORD.size <= end:
+        opcode, length = _RECORD.unpack_from(data, pos)
+        body = pos + _RECORD.size
+        pos = body + length
+        if pos > end:
+            raise EOFError("a record runs past the end of its chunk")
+        if opcode != Opcode.MESSAGE:
+            continue
+        topic = wanted.get(_MESSAGE_CHANNEL.unpack_from(data, body)[0])
+        if topic is not None:
+            yield topic, view[body + _MESSAGE_HEAD : pos]
 
 
 def _add(rec: TickRecord, topic: str, body: dict[str, Any]) -> None:
@@ -141,20 +169,16 @@ class RecordingReader:
         try:
             self._stream.seek(index.chunk_start_offset + 1 + 8)
             chunk = Chunk.read(ReadDataStream(self._stream))
-            messages = breakup_chunk(chunk)
+            stream, length = get_chunk_data_stream(chunk)
+            messages = list(_frame_messages(stream.read(length), self._frame_topic))
         except (McapError, ValueError, struct.error, EOFError, OSError) as error:
             raise RecordingError(
                 f"{self.path.name}: damaged chunk at byte {index.chunk_start_offset} "
                 f"({type(error).__name__})"
             ) from None
         by_seq: dict[int, TickRecord] = {}
-        for message in messages:
-            if not isinstance(message, Message):
-                continue
-            topic = self._frame_topic.get(message.channel_id)
-            if topic is None:
-                continue  # Foxglove's topics and the stats: not part of a frame
-            body = orjson.loads(message.data)
+        for topic, data in messages:
+            body = orjson.loads(data)
             seq = body.get("seq")
             if not isinstance(seq, int):
                 continue  # an event from outside the loop (a bookmark): not part of a frame
