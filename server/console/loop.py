@@ -471,4 +471,5 @@ class MatchLoop:
             goals_against=match.metrics.goals_against,
             holding=self.sim.holding,
             truth=self.sim.truth(),
+            locked_robots=match.metrics.locked_robots,
         )

@@ -71,6 +71,8 @@ class SimStatus:
     goals_against: int
     holding: bool
     truth: WorldState
+    locked_robots: int = 0
+    """Locks so far (server.sim.metrics: pushing against something, still, for 2 s)."""
 
 
 @dataclass(frozen=True, slots=True)

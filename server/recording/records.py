@@ -187,6 +187,7 @@ def _sim_body(sim: SimStatus) -> Body:
         "goals_for": sim.goals_for,
         "goals_against": sim.goals_against,
         "holding": sim.holding,
+        "locked_robots": sim.locked_robots,
     }
 
 
@@ -263,6 +264,7 @@ def tick_from_bodies(
             goals_against=sim_body["goals_against"],
             holding=sim_body["holding"],
             truth=world_state if truth is None else world_from_body(truth),
+            locked_robots=sim_body.get("locked_robots", 0),
         )
     return Tick(
         seq=status["seq"],

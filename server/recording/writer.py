@@ -110,6 +110,7 @@ class Recorder:
         self.alarm: str | None = None
         self._alarms: deque[LoopEvent] = deque()
         self._params_rev = 0
+        self._locks_seen = 0
         self._last_stats_ns: int | None = None
         self._closed = False
         self._finished = False
@@ -170,6 +171,12 @@ class Recorder:
     def record_tick(self, tick: Tick) -> None:
         self.events.extend(tick.events)
         self._put("tick", (tick, self._params_rev))
+        if tick.sim is not None and tick.sim.locked_robots > self._locks_seen:
+            # The simulator counts locks; the recording marks each where it happened (beside
+            # the tick, not in it: the live frame did not carry it).
+            self._locks_seen = tick.sim.locked_robots
+            lock = LoopEvent(tick.t_ns, "lock", f"a robot locked ({self._locks_seen} so far)")
+            self.record_event(lock)
 
     def record_params(self, t_ns: int, params: Params, changes: dict[str, float], by: str) -> None:
         self._params_rev += 1
