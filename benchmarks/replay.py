@@ -141,11 +141,12 @@ def cases(quick: bool) -> list[Case]:
                 _linear_seek(path, t_ns)
                 linear.append((time.perf_counter_ns() - start) / 1e3)
             start = time.perf_counter_ns()
-            records = list(reader.records())
+            for _ in reader.plans():
+                pass
             read_us = (time.perf_counter_ns() - start) / 1e3
             start = time.perf_counter_ns()
-            result = whatif.replan(records, reader.params_at, {})
-            whatif_us = (time.perf_counter_ns() - start) / 1e3 + read_us
+            result = whatif.replan(reader.plans(), reader.params_at, {})
+            whatif_us = (time.perf_counter_ns() - start) / 1e3
     naive_bytes = len(orjson.dumps(world_to_dict(minute[-1].world)))
     plans = result.planned
     scale = 36_000 / max(plans, 1)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import uvicorn
 
-from server.commands.serve import GRACEFUL_S, bind
+from server.commands.serve import bind, server_config
 from server.console.app import create_app
 from server.console.settings import load_settings
 from server.errors import UserError
@@ -45,13 +45,7 @@ def run(args: argparse.Namespace) -> int:
     ).with_token()
     sock = bind(settings)
     app = create_app(settings, review=library)
-    config = uvicorn.Config(
-        app,
-        log_level="warning",
-        timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
-        lifespan="on",
-    )
-    server = uvicorn.Server(config)
+    server = uvicorn.Server(server_config(app))
     port = sock.getsockname()[1]
     print(f"MAPS Console (review): {settings.dashboard_url(port)}", flush=True)
     print(f"  recordings from {args.path}", flush=True)

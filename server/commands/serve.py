@@ -18,6 +18,7 @@ from pathlib import Path
 from types import FrameType
 
 import uvicorn
+from fastapi import FastAPI
 
 from server.console.app import create_app
 from server.console.runtime import Console, build_console
@@ -85,6 +86,16 @@ class _Server(uvicorn.Server):
         super().handle_exit(sig, frame)
 
 
+def server_config(app: FastAPI) -> uvicorn.Config:
+    return uvicorn.Config(
+        app,
+        log_level="warning",
+        # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
+        timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
+        lifespan="on",
+    )
+
+
 def bind(settings: ConsoleSettings) -> socket.socket:
     family = socket.AF_INET6 if ":" in settings.host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM)
@@ -133,16 +144,13 @@ def run(args: argparse.Namespace) -> int:
         sock.close()
         raise
     app = create_app(settings, build=lambda _: console)
-    config = uvicorn.Config(
-        app,
-        log_level="warning",
-        # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
-        timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
-        lifespan="on",
-    )
+    config = server_config(app)
     server = _Server(config, console)
     port = sock.getsockname()[1]
-    recording = "off" if console.recorder is None else str(console.recorder.path)
+    recorder = console.recorder
+    recording = "off" if recorder is None else str(recorder.path)
+    if recorder is not None and recorder.alarm is not None:
+        recording = f"FAILED ({recorder.alarm}); the match goes on"
     print(f"MAPS Console: {settings.dashboard_url(port)}", flush=True)
     print(
         f"  source {console.source_name}, radio {settings.radio}, recording {recording}", flush=True

@@ -74,6 +74,16 @@ def _frame_messages(data: bytes, wanted: dict[int, str]) -> Iterator[tuple[str, 
             yield topic, view[body + _MESSAGE_HEAD : pos]
 
 
+@dataclass(frozen=True, slots=True)
+class PlanRecord:
+    """A planned tick as what-if reads it: the world and the plan with the planner's memory."""
+
+    seq: int
+    t_ns: int
+    world: dict[str, Any]
+    plan: dict[str, Any]
+
+
 def _add(rec: TickRecord, topic: str, body: dict[str, Any]) -> None:
     if topic == topics.TICK:
         rec.status, rec.t_ns = body, body["t_ns"]
@@ -139,6 +149,11 @@ class RecordingReader:
             summary.chunk_indexes, key=lambda c: (c.message_start_time, c.chunk_start_offset)
         )
         self._starts = [c.message_start_time for c in self._chunks]
+        self._plan_topic = {
+            cid: ch.topic
+            for cid, ch in summary.channels.items()
+            if ch.topic in (topics.WORLD, topics.PLAN)
+        }
         self._frame_topic = {
             cid: ch.topic for cid, ch in summary.channels.items() if ch.topic in _FRAME_TOPICS
         }
@@ -162,20 +177,48 @@ class RecordingReader:
 
     # --- the index ---------------------------------------------------------------------------
 
-    def _partials(self, i: int) -> dict[int, TickRecord]:
-        """Chunk ``i``'s messages by tick (a tick cut by the chunk's edge is partial here)."""
-        index = self._chunks[i]
-        # The chunk at its offset, as mcap's seeking reader reads it (but this one chunk only).
+    def _messages(self, index: ChunkIndex, wanted: dict[int, str]) -> list[tuple[str, memoryview]]:
         try:
             self._stream.seek(index.chunk_start_offset + 1 + 8)
             chunk = Chunk.read(ReadDataStream(self._stream))
             stream, length = get_chunk_data_stream(chunk)
-            messages = list(_frame_messages(stream.read(length), self._frame_topic))
+            return list(_frame_messages(stream.read(length), wanted))
         except (McapError, ValueError, struct.error, EOFError, OSError) as error:
             raise RecordingError(
                 f"{self.path.name}: damaged chunk at byte {index.chunk_start_offset} "
                 f"({type(error).__name__})"
             ) from None
+
+    def plans(self, from_ns: int | None = None, to_ns: int | None = None) -> Iterator[PlanRecord]:
+        """Every planned tick's world and plan in [from_ns, to_ns], in order: only what a
+        re-plan needs, read a chunk at a time without the cache (what-if reads it once)."""
+        lo = self.start_ns if from_ns is None else from_ns
+        hi = self.end_ns if to_ns is None else to_ns
+        worlds: dict[int, dict[str, Any]] = {}
+        for i in range(self._chunk_of(lo), len(self._chunks)):
+            index = self._chunks[i]
+            if index.message_start_time > hi:
+                break
+            with self._lock:
+                messages = self._messages(index, self._plan_topic)
+            for topic, data in messages:
+                body = orjson.loads(data)
+                seq = body.get("seq")
+                if topic == topics.WORLD:
+                    worlds[seq] = body
+                    continue
+                world = worlds.pop(seq, None)
+                t_ns = int(body.get("t_ns", -1))
+                if world is not None and lo <= t_ns <= hi:
+                    yield PlanRecord(seq, t_ns, world, body)
+                if len(worlds) > 8:  # worlds of ticks that were not planned
+                    worlds = {k: w for k, w in worlds.items() if k > seq}
+
+    def _partials(self, i: int) -> dict[int, TickRecord]:
+        """Chunk ``i``'s messages by tick (a tick cut by the chunk's edge is partial here)."""
+        index = self._chunks[i]
+        # The chunk at its offset, as mcap's seeking reader reads it (but this one chunk only).
+        messages = self._messages(index, self._frame_topic)
         by_seq: dict[int, TickRecord] = {}
         for topic, data in messages:
             body = orjson.loads(data)

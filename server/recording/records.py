@@ -10,6 +10,10 @@ the planner knew, which is what makes what-if re-planning exact.
 from __future__ import annotations
 
 import base64
+import importlib
+import math
+from collections.abc import Mapping
+from enum import Enum
 from functools import lru_cache
 from typing import Any
 
@@ -121,17 +125,70 @@ def world_from_body(body: Body) -> WorldState:
 # --- plan and the planner's memory ------------------------------------------------------------
 
 
-def memory_body(memory: PlannerMemory | None) -> Body | None:
-    if memory is None:
-        return None
-    return {"mode": None if memory.mode is None else memory.mode.value, "kicker": memory.kicker}
+def memory_body(memory: PlannerMemory | None) -> Any:
+    """The planner's memory, whatever it holds, as tagged JSON (``memory_from_body`` inverts it).
+
+    The memory is made of NamedTuples, enums, mappings and numbers of the planner's own
+    modules; each is tagged with its type so it comes back as the same value, infinities too.
+    """
+    return None if memory is None else _tagged(memory)
 
 
-def memory_from_body(body: Body | None) -> PlannerMemory | None:
+def memory_from_body(body: Any) -> PlannerMemory | None:
     if body is None:
         return None
-    mode = body.get("mode")
-    return PlannerMemory(None if mode is None else Mode(mode), body.get("kicker"))
+    memory = _untagged(body)
+    if not isinstance(memory, PlannerMemory):
+        raise ValueError(f"not a planner memory: {type(memory).__name__}")
+    return memory
+
+
+def _tagged(value: Any) -> Any:
+    if value is None or isinstance(value, bool | int | str):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else {"f": repr(value)}
+    if isinstance(value, Enum):
+        return {"e": _type_name(type(value)), "v": value.value}
+    if isinstance(value, tuple) and hasattr(value, "_fields"):
+        return {"t": _type_name(type(value)), "v": [_tagged(v) for v in value]}
+    if isinstance(value, tuple | list):
+        return {"l": [_tagged(v) for v in value]}
+    if isinstance(value, Mapping):
+        return {"m": [[_tagged(k), _tagged(v)] for k, v in value.items()]}
+    raise TypeError(f"the planner's memory holds a {type(value).__name__}, which is not recorded")
+
+
+def _untagged(value: Any) -> Any:
+    if not isinstance(value, dict):
+        return value
+    if "f" in value:
+        return float(value["f"])
+    if "e" in value:
+        return _server_type(value["e"], Enum)(value["v"])
+    if "t" in value:
+        return _server_type(value["t"], tuple)(*(_untagged(v) for v in value["v"]))
+    if "l" in value:
+        return tuple(_untagged(v) for v in value["l"])
+    if "m" in value:
+        return {_untagged(k): _untagged(v) for k, v in value["m"]}
+    raise ValueError(f"an untagged object in the planner's memory: {sorted(value)[:3]}")
+
+
+def _type_name(cls: type) -> str:
+    return f"{cls.__module__}:{cls.__qualname__}"
+
+
+@lru_cache(maxsize=64)
+def _server_type(name: str, base: type) -> Any:
+    """A NamedTuple or enum class of this console's own modules (nothing else is built)."""
+    module_name, _, qualname = name.partition(":")
+    if not module_name.startswith("server."):
+        raise ValueError(f"{name}: not one of the console's types")
+    cls = getattr(importlib.import_module(module_name), qualname, None)
+    if not isinstance(cls, type) or not issubclass(cls, base):
+        raise ValueError(f"{name}: not a recorded type")
+    return cls
 
 
 def plan_body(plan: Plan) -> Body:

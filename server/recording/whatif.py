@@ -15,7 +15,7 @@ from typing import Any
 from server.maps.params import Params
 from server.maps.planner import plan_step
 from server.recording import records
-from server.recording.reader import TickRecord
+from server.recording.reader import PlanRecord, TickRecord
 from server.snapshot import plan_to_dict
 from server.world import Plan
 
@@ -64,8 +64,15 @@ class WhatIf:
         }
 
 
+def planned(rec: TickRecord) -> PlanRecord | None:
+    """A replayed tick as what-if reads it (None when nothing was planned)."""
+    if rec.plan is None or rec.world is None:
+        return None
+    return PlanRecord(rec.seq, rec.t_ns, rec.world, rec.plan)
+
+
 def replan(
-    ticks: Iterable[TickRecord],
+    ticks: Iterable[PlanRecord],
     params_at: Any,
     overrides: dict[str, float],
     *,
@@ -78,11 +85,9 @@ def replan(
     out = WhatIf()
     weights: dict[int, Params] = {}
     for rec in ticks:
-        if rec.plan is None or rec.status is None or rec.world is None:
-            continue
-        if not rec.status.get("coordination", True):
+        if not rec.plan.get("coordination", True):
             continue  # the control arm planned this tick, not MAPS
-        rev = int(rec.status.get("params_rev", 0))
+        rev = int(rec.plan.get("params_rev", 0))
         params = weights.get(rev)
         if params is None:
             params = weights[rev] = params_at(rev).updated(overrides)

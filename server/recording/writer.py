@@ -318,8 +318,12 @@ class Recorder:
         if tick.plan is not None:
             plan = {
                 "seq": seq,
+                "t_ns": t_ns,
                 "plan": records.plan_body(tick.plan),
                 "memory": records.memory_body(tick.memory),
+                # With the world, all a re-plan needs (what-if reads /world and /plan only).
+                "params_rev": params_rev,
+                "coordination": tick.coordination,
             }
             self._message(topics.PLAN, t_ns, plan)
         if tick.radio_tx:

@@ -41,6 +41,24 @@ def read_only(folder: Path) -> Iterator[Path]:
         folder.chmod(0o755)
 
 
+class _FileKept:
+    """An opener that keeps the recorder's real file object, to make its disk fill up later."""
+
+    def __init__(self) -> None:
+        self.file: IO[bytes] | None = None
+
+    def __call__(self, path: Path) -> IO[bytes]:
+        self.file = path.open("xb")
+        return self.file
+
+    def fill_disk(self) -> None:
+        """From now on the file's descriptor is /dev/full: every write fails with ENOSPC."""
+        assert self.file is not None
+        full = os.open("/dev/full", os.O_WRONLY)
+        os.dup2(full, self.file.fileno())
+        os.close(full)
+
+
 def _loop(recorder: Recorder) -> tuple[MatchLoop, ManualClock]:
     source = SimSource()
     clock = ManualClock(start_ns=1_000_000_000)
@@ -104,19 +122,11 @@ def test_a_folder_removed_under_the_recorder_raises_the_alarm(tmp_path: Path) ->
 def test_a_full_disk_mid_match_raises_the_alarm_and_a_failing_close_does_not_raise(
     tmp_path: Path,
 ) -> None:
-    files: list[IO[bytes]] = []
-
-    def opener(path: Path) -> IO[bytes]:
-        files.append(path.open("xb"))
-        return files[0]
-
+    opener = _FileKept()
     recorder = Recorder(tmp_path, opener=opener)
     loop, clock = _loop(recorder)
     _run(loop, clock, 30)
-    # From now on the file's descriptor is /dev/full: every write fails with ENOSPC (errno 28).
-    full = os.open("/dev/full", os.O_WRONLY)
-    os.dup2(full, files[0].fileno())
-    os.close(full)
+    opener.fill_disk()
     kinds = _until_alarm(recorder, loop, clock)
     assert ALARM in kinds
     assert recorder.alarm is not None
@@ -128,18 +138,11 @@ def test_a_full_disk_mid_match_raises_the_alarm_and_a_failing_close_does_not_rai
 
 
 def test_a_close_that_fails_raises_the_alarm_and_keeps_the_part_file(tmp_path: Path) -> None:
-    files: list[IO[bytes]] = []
-
-    def opener(path: Path) -> IO[bytes]:
-        files.append(path.open("xb"))
-        return files[0]
-
+    opener = _FileKept()
     recorder = Recorder(tmp_path, opener=opener)
     loop, clock = _loop(recorder)
     _run(loop, clock, 20)
-    full = os.open("/dev/full", os.O_WRONLY)
-    os.dup2(full, files[0].fileno())
-    os.close(full)
+    opener.fill_disk()
     path = recorder.close()
     assert recorder.alarm is not None
     assert recorder.alarm.startswith(("could not finish", "recording stopped"))

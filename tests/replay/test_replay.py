@@ -152,6 +152,7 @@ def test_the_replay_stream_seeks_steps_and_plays(recorded: Recorded, review: Tes
         assert hello["type"] == "hello"
         assert hello["replay"]["start_ns"] == ticks[0].t_ns
         assert hello["replay"]["end_ns"] >= ticks[-1].t_ns
+        assert _frame(ws)["seq"] == ticks[0].seq  # the first frame comes with the hello
         ws.send_text(json.dumps({"op": "seek", "t_ns": ticks[100].t_ns + 5}))
         assert _text(ws)["t_ns"] == ticks[100].t_ns + 5
         assert _frame(ws)["seq"] == ticks[100].seq

@@ -143,7 +143,8 @@ async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> dic
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, f"params.{error}") from None
     if body.t_ns is not None:
         rec = await asyncio.to_thread(reader.record_at, body.t_ns)
-        ticks = [] if rec is None else [rec]
+        one = None if rec is None else whatif.planned(rec)
+        ticks = [] if one is None else [one]
         result = await asyncio.to_thread(
             whatif.replan, ticks, reader.params_at, body.params, keep_all=True
         )
@@ -152,7 +153,7 @@ async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> dic
         if lo is not None and hi is not None and hi < lo:
             raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, "to_ns is before from_ns")
         result = await asyncio.to_thread(
-            lambda: whatif.replan(reader.records(lo, hi), reader.params_at, body.params)
+            lambda: whatif.replan(reader.plans(lo, hi), reader.params_at, body.params)
         )
     return result.as_dict()
 
@@ -207,6 +208,8 @@ async def replay(websocket: WebSocket, name: str = "") -> None:
     hello = views.hello_for(spec, params, first).model_dump()
     hello["replay"] = {"name": name, **session.status()}
     await websocket.send_text(json.dumps(hello))
+    session.sent_seq = first.seq
+    await websocket.send_bytes(await asyncio.to_thread(session.frame, first))  # drawn at once
     inbox: asyncio.Queue[str | None] = asyncio.Queue(64)
     reader = asyncio.create_task(_read(websocket, inbox))
     try:
