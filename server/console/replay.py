@@ -81,8 +81,10 @@ class ReplaySession:
         """Apply one ``{"op": ...}`` request; ReplayError for one that cannot be."""
         op = request.get("op")
         if op == "play":
-            if self.cursor_ns >= self.source.end_ns:
+            if self.speed > 0 and self.cursor_ns >= self.source.end_ns:
                 self.cursor_ns = self.source.start_ns  # play again from the start
+            if self.speed < 0 and self.cursor_ns <= self.source.start_ns:
+                self.cursor_ns = self.source.end_ns
             self.playing, self.ended = True, False
             self._wall_ns = self.clock_ns()
         elif op == "pause":
@@ -95,8 +97,8 @@ class ReplaySession:
             speed = request.get("speed")
             if isinstance(speed, bool) or not isinstance(speed, int | float):
                 raise ReplayError(f"speed: expected a number, got {speed!r}"[:120])
-            if not MIN_SPEED <= speed <= MAX_SPEED:
-                raise ReplayError(f"speed: {speed} is outside 1/16 to 16")
+            if not MIN_SPEED <= abs(speed) <= MAX_SPEED:
+                raise ReplayError(f"speed: {speed} is outside 1/16 to 16 (negative: backwards)")
             self.speed = float(speed)
         elif op == "step":
             self._step(request.get("frames", 1))
@@ -131,9 +133,18 @@ class ReplaySession:
             self.cursor_ns += round((now - last) * self.speed)
             if self.cursor_ns >= self.source.end_ns:
                 self.cursor_ns, self.playing, self.ended = self.source.end_ns, False, True
+            elif self.cursor_ns <= self.source.start_ns:
+                self.cursor_ns, self.playing, self.ended = self.source.start_ns, False, True
         self._wall_ns = now
         tick = self.source.tick_at(self.cursor_ns)
-        if tick is not None and self.playing and self.skip_stopped and clock_stopped(tick):
+        forward = self.speed > 0
+        if (
+            tick is not None
+            and self.playing
+            and forward
+            and self.skip_stopped
+            and clock_stopped(tick)
+        ):
             tick = self._skip(tick)
         if tick is None or tick.seq == self.sent_seq:
             return None

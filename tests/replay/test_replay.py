@@ -220,3 +220,44 @@ def test_bookmarks_need_the_token_and_show_in_the_events(
     assert response.status_code == 200
     events = review.get(f"/api/recordings/{name}/events").json()["events"]
     assert {"t_ns": t_ns, "kind": "bookmark", "detail": "nice pass"} in events
+
+
+def test_the_plots_series_follows_the_ticks_and_exports_csv(
+    recorded: Recorded, review: TestClient
+) -> None:
+    name = recorded.path.name
+    lo, hi = recorded.published[100].t_ns, recorded.published[159].t_ns
+    body = review.get(f"/api/recordings/{name}/series", params={"from_ns": lo, "to_ns": hi}).json()
+    assert [r[0] for r in body["rows"]] == [t.t_ns for t in recorded.published[100:160]]
+    column = body["columns"].index("plan_us")
+    assert body["rows"][0][column] == round(recorded.published[100].timings["plan"].last_us, 1)
+    response = review.get(
+        f"/api/recordings/{name}/series", params={"from_ns": lo, "to_ns": hi, "format": "csv"}
+    )
+    assert response.headers["content-type"].startswith("text/csv")
+    lines = response.text.splitlines()
+    assert lines[0].startswith("t_ns,seq,ball_speed_mps,possession")
+    assert len(lines) == 61
+
+
+def test_playing_backwards_ends_at_the_start(recorded: Recorded, review: TestClient) -> None:
+    ticks = recorded.published
+    with review.websocket_connect(f"/ws/replay?name={recorded.path.name}") as ws:
+        _text(ws)
+        _frame(ws)
+        ws.send_text(json.dumps({"op": "seek", "t_ns": ticks[20].t_ns}))
+        _text(ws)
+        _frame(ws)
+        ws.send_text(json.dumps({"op": "speed", "speed": -16}))
+        _text(ws)
+        ws.send_text(json.dumps({"op": "play"}))
+        _text(ws)
+        seqs = []
+        while True:
+            message = ws.receive()
+            if message.get("bytes") is not None:
+                seqs.append(decode_frame(message["bytes"])[0]["seq"])
+            elif json.loads(message["text"]).get("ended"):
+                break
+        assert seqs == sorted(seqs, reverse=True)
+        assert seqs[-1] == ticks[0].seq

@@ -22,6 +22,7 @@ from fastapi import (
     WebSocketDisconnect,
     status,
 )
+from fastapi.responses import PlainTextResponse
 
 from server.console import schemas, views
 from server.console.replay import FrameSource, ReplayError, ReplaySession
@@ -30,7 +31,7 @@ from server.console.security import origin_allowed
 from server.console.stream import accept_keys
 from server.console.ticks import LoopEvent
 from server.maps.params import ParamError
-from server.recording import whatif
+from server.recording import series, whatif
 from server.recording.catalogue import RecordingError
 from server.recording.library import Entry, Library, NoSuchRecordingError
 from server.recording.reader import RecordingReader
@@ -158,6 +159,41 @@ async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> dic
     return result.as_dict()
 
 
+SERIES_MAX_ROWS = 2000
+SERIES_MAX_NS = 15 * 60 * 1_000_000_000
+
+
+@router.get("/api/recordings/{name}/series", response_model=None)
+async def series_of(
+    name: str,
+    library: LibraryDep,
+    from_ns: Annotated[int, Query(ge=0)],
+    to_ns: Annotated[int, Query(ge=0)],
+    format: Annotated[str, Query(pattern="^(json|csv)$")] = "json",
+) -> dict[str, Any] | PlainTextResponse:
+    """Ball speed, possession, per-stage latency (us) and radio rate per tick in a range, for
+    the plots (at most 2000 rows, evenly thinned) or as CSV (every tick)."""
+    if to_ns < from_ns or to_ns - from_ns > SERIES_MAX_NS:
+        raise HTTPException(
+            status.HTTP_422_UNPROCESSABLE_CONTENT, "from_ns..to_ns: at most 15 minutes, in order"
+        )
+    reader = _reader(library, name)
+    try:
+        ticks = await asyncio.to_thread(lambda: list(reader.records(from_ns, to_ns)))
+    except RecordingError as error:
+        raise HTTPException(status.HTTP_409_CONFLICT, str(error)) from None
+    if format == "csv":
+        text = series.as_csv(series.rows(ticks))
+        filename = f"{name.removesuffix('.mcap')}-{from_ns}-{to_ns}.csv"
+        return PlainTextResponse(
+            text,
+            media_type="text/csv",
+            headers={"Content-Disposition": f'attachment; filename="{filename}"'},
+        )
+    every = max(1, -(-len(ticks) // SERIES_MAX_ROWS))
+    return {"columns": list(series.COLUMNS), "rows": series.rows(ticks, every), "every": every}
+
+
 @router.post("/api/recordings/{name}/bookmarks", dependencies=Authorised)
 async def bookmark(name: str, body: schemas.BookmarkIn, library: LibraryDep) -> schemas.Event:
     """A bookmark at ``t_ns`` (the token guards it, as every change does)."""
@@ -199,13 +235,11 @@ async def replay(websocket: WebSocket, name: str = "") -> None:
         return
     session = ReplaySession(source)
     first = await asyncio.to_thread(source.tick_at, source.start_ns)
-    params = first.params if first is not None else None
-    spec = first.world.field if first is not None else None
-    if spec is None or params is None:
+    if first is None:
         await websocket.send_text(json.dumps({"type": "error", "message": "nothing recorded"}))
         await websocket.close()
         return
-    hello = views.hello_for(spec, params, first).model_dump()
+    hello = views.hello_for(first.world.field, first.params, first).model_dump()
     hello["replay"] = {"name": name, **session.status()}
     await websocket.send_text(json.dumps(hello))
     session.sent_seq = first.seq
