@@ -17,7 +17,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from server import __version__
-from server.console.routes import api, calibration, dashboard, live, match, pages, recordings
+from server.console.routes import ROUTERS
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
@@ -80,15 +80,7 @@ def create_app(
     app.state.console = None
     app.state.viser = None
     app.add_exception_handler(RequestValidationError, _validation_error)
-    for router in (
-        api.router,
-        dashboard.router,
-        match.router,
-        calibration.router,
-        live.router,
-        recordings.router,
-        pages.router,
-    ):
+    for router in ROUTERS:
         app.include_router(router)
     return app
 

@@ -16,8 +16,8 @@ import time
 from collections.abc import Callable
 from typing import Any, Protocol
 
-from server.console.stream import encode_tick
 from server.console.ticks import LoopEvent, RunState, Tick
+from server.console.wire import encode_tick
 from server.maps.planner import inspect_fields
 
 MIN_SPEED = 1 / 16

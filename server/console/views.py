@@ -7,9 +7,10 @@ import time
 from server import __version__
 from server.console import schemas
 from server.console.runtime import Console
-from server.console.stream import FIELD_KINDS, PER_ROBOT, PROTOCOL_VERSION
 from server.console.ticks import SimStatus, Tick
+from server.console.wire import FRAME_FORMAT, PROTOCOL_VERSION
 from server.field import FieldSpec
+from server.maps.inspect import FIELD_KINDS, KEY_FORMAT, PER_ROBOT
 from server.maps.params import Params, params_schema
 from server.maps.planner import inspect_fields
 from server.snapshot import FIELD_KEYS, plan_to_dict, world_to_dict
@@ -119,24 +120,23 @@ def hello(console: Console) -> schemas.Hello:
     return hello_for(spec, loop.params, tick)
 
 
-def hello_for(spec: FieldSpec, params: Params, tick: Tick | None) -> schemas.Hello:
+def hello_for(spec: FieldSpec, weights: Params, tick: Tick | None) -> schemas.Hello:
     """The stream's hello for a field, the weights in force and the newest tick (live or
     replayed: both streams start the same way)."""
     ids = sorted(r.id for r in tick.world.home) if tick is not None else []
     return schemas.Hello(
         protocol=PROTOCOL_VERSION,
-        field={key: getattr(spec, key) for key in FIELD_KEYS},
-        params=[schemas.ParamSpecOut(**p) for p in params_schema(params)],
-        fields={
-            "kinds": list(FIELD_KINDS),
-            "per_robot": list(PER_ROBOT),
-            "robots": ids,
-            "elements": _element_names(tick),
-            "key": "<field>[/<robot>][:<element>], e.g. attack_goto/3:clear path",
-            "subscribe": {"type": "subscribe", "fields": ["kick_to"]},
-        },
-        frame_format="binary: 'MF' u8 version u8 n_grids u32 json_len, JSON, grids "
-        "(u8 key_len, key, u16 ny, u16 nx, f32 lo, f32 hi, ny*nx u8); see docs/console.md",
+        field=schemas.FieldInfo(**{key: getattr(spec, key) for key in FIELD_KEYS}),
+        params=[schemas.ParamSpecOut(**p) for p in params_schema(weights)],
+        fields=schemas.FieldCatalogue(
+            kinds=list(FIELD_KINDS),
+            per_robot=list(PER_ROBOT),
+            robots=ids,
+            elements=_element_names(tick),
+            key=KEY_FORMAT,
+            subscribe=schemas.Subscribe(type="subscribe", fields=["kick_to"]),
+        ),
+        frame_format=FRAME_FORMAT,
     )
 
 

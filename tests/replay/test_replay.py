@@ -12,7 +12,7 @@ from fastapi.testclient import TestClient
 from starlette.testclient import WebSocketTestSession
 
 from server.console.replay import ReplaySession, with_fields
-from server.console.stream import decode_frame, encode_tick
+from server.console.wire import decode_frame, encode_tick
 from server.recording.reader import RecordingReader
 from tests.console.servers import TOKEN
 from tests.replay.conftest import Recorded
@@ -231,9 +231,7 @@ def test_the_plots_series_follows_the_ticks_and_exports_csv(
     assert [r[0] for r in body["rows"]] == [t.t_ns for t in recorded.published[100:160]]
     column = body["columns"].index("plan_us")
     assert body["rows"][0][column] == round(recorded.published[100].timings["plan"].last_us, 1)
-    response = review.get(
-        f"/api/recordings/{name}/series", params={"from_ns": lo, "to_ns": hi, "format": "csv"}
-    )
+    response = review.get(f"/api/recordings/{name}/series.csv", params={"from_ns": lo, "to_ns": hi})
     assert response.headers["content-type"].startswith("text/csv")
     lines = response.text.splitlines()
     assert lines[0].startswith("t_ns,seq,ball_speed_mps,possession")

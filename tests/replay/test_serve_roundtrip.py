@@ -13,7 +13,7 @@ import pytest
 import websockets
 
 from server.console.replay import ReplaySession
-from server.console.stream import decode_frame
+from server.console.wire import decode_frame
 from server.recording.reader import RecordingReader
 from tests.console.servers import ServeProcess
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
-from typing import Annotated, Any
+from typing import Annotated
 
 from fastapi import (
     APIRouter,
@@ -34,7 +34,7 @@ from server.maps.params import ParamError
 from server.recording import series, whatif
 from server.recording.catalogue import RecordingError
 from server.recording.library import Entry, Library, NoSuchRecordingError
-from server.recording.reader import RecordingReader
+from server.recording.reader import RecordingReader, TickRecord
 from server.snapshot import plan_to_dict, world_to_dict
 
 router = APIRouter(tags=["recordings"])
@@ -126,16 +126,18 @@ async def frame(
     return schemas.FrameOut(
         t_ns=tick.t_ns,
         seq=tick.seq,
-        world=world_to_dict(tick.world),
-        plan=None if tick.plan is None else plan_to_dict(tick.plan),
+        world=schemas.WorldSnapshot.model_validate(world_to_dict(tick.world)),
+        plan=None
+        if tick.plan is None
+        else schemas.PlanSnapshot.model_validate(plan_to_dict(tick.plan)),
         params=tick.params.as_dict(),
-        state=tick.state.value,
+        state=tick.state,
         events=[_event(e) for e in tick.events],
     )
 
 
 @router.post("/api/recordings/{name}/whatif")
-async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> dict[str, Any]:
+async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> schemas.WhatIfOut:
     """Re-plan the recorded worlds with ``params`` on top; with ``{}`` nothing changes."""
     reader = _reader(library, name)
     try:
@@ -156,42 +158,56 @@ async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> dic
         result = await asyncio.to_thread(
             lambda: whatif.replan(reader.plans(lo, hi), reader.params_at, body.params)
         )
-    return result.as_dict()
+    return schemas.WhatIfOut.model_validate(result.as_dict())
 
 
 SERIES_MAX_ROWS = 2000
 SERIES_MAX_NS = 15 * 60 * 1_000_000_000
 
 
-@router.get("/api/recordings/{name}/series", response_model=None)
-async def series_of(
-    name: str,
-    library: LibraryDep,
-    from_ns: Annotated[int, Query(ge=0)],
-    to_ns: Annotated[int, Query(ge=0)],
-    format: Annotated[str, Query(pattern="^(json|csv)$")] = "json",
-) -> dict[str, Any] | PlainTextResponse:
-    """Ball speed, possession, per-stage latency (us) and radio rate per tick in a range, for
-    the plots (at most 2000 rows, evenly thinned) or as CSV (every tick)."""
+async def _series_ticks(library: Library, name: str, from_ns: int, to_ns: int) -> list[TickRecord]:
     if to_ns < from_ns or to_ns - from_ns > SERIES_MAX_NS:
         raise HTTPException(
             status.HTTP_422_UNPROCESSABLE_CONTENT, "from_ns..to_ns: at most 15 minutes, in order"
         )
     reader = _reader(library, name)
     try:
-        ticks = await asyncio.to_thread(lambda: list(reader.records(from_ns, to_ns)))
+        return await asyncio.to_thread(lambda: list(reader.records(from_ns, to_ns)))
     except RecordingError as error:
         raise HTTPException(status.HTTP_409_CONFLICT, str(error)) from None
-    if format == "csv":
-        text = series.as_csv(series.rows(ticks))
-        filename = f"{name.removesuffix('.mcap')}-{from_ns}-{to_ns}.csv"
-        return PlainTextResponse(
-            text,
-            media_type="text/csv",
-            headers={"Content-Disposition": f'attachment; filename="{filename}"'},
-        )
+
+
+@router.get("/api/recordings/{name}/series")
+async def series_of(
+    name: str,
+    library: LibraryDep,
+    from_ns: Annotated[int, Query(ge=0)],
+    to_ns: Annotated[int, Query(ge=0)],
+) -> schemas.SeriesOut:
+    """Ball speed, possession, per-stage latency (us) and radio rate per tick in a range, for
+    the plots (at most 2000 rows, evenly thinned)."""
+    ticks = await _series_ticks(library, name, from_ns, to_ns)
     every = max(1, -(-len(ticks) // SERIES_MAX_ROWS))
-    return {"columns": list(series.COLUMNS), "rows": series.rows(ticks, every), "every": every}
+    return schemas.SeriesOut(
+        columns=list(series.COLUMNS), rows=series.rows(ticks, every), every=every
+    )
+
+
+@router.get("/api/recordings/{name}/series.csv", response_class=PlainTextResponse)
+async def series_csv(
+    name: str,
+    library: LibraryDep,
+    from_ns: Annotated[int, Query(ge=0)],
+    to_ns: Annotated[int, Query(ge=0)],
+) -> PlainTextResponse:
+    """The same rows for every tick of the range, as CSV (a download)."""
+    ticks = await _series_ticks(library, name, from_ns, to_ns)
+    filename = f"{name.removesuffix('.mcap')}-{from_ns}-{to_ns}.csv"
+    return PlainTextResponse(
+        series.as_csv(series.rows(ticks)),
+        media_type="text/csv",
+        headers={"Content-Disposition": f'attachment; filename="{filename}"'},
+    )
 
 
 @router.post("/api/recordings/{name}/bookmarks", dependencies=Authorised)
@@ -230,18 +246,20 @@ async def replay(websocket: WebSocket, name: str = "") -> None:
     try:
         source = await asyncio.to_thread(_source, websocket, name)
     except (NoSuchRecordingError, RecordingError) as error:
-        await websocket.send_text(json.dumps({"type": "error", "message": str(error)}))
+        await websocket.send_text(_error(str(error)))
         await websocket.close(code=status.WS_1008_POLICY_VIOLATION)
         return
     session = ReplaySession(source)
     first = await asyncio.to_thread(source.tick_at, source.start_ns)
     if first is None:
-        await websocket.send_text(json.dumps({"type": "error", "message": "nothing recorded"}))
+        await websocket.send_text(_error("nothing recorded"))
         await websocket.close()
         return
-    hello = views.hello_for(first.world.field, first.params, first).model_dump()
-    hello["replay"] = {"name": name, **session.status()}
-    await websocket.send_text(json.dumps(hello))
+    hello = schemas.ReplayHello(
+        **views.hello_for(first.world.field, first.params, first).model_dump(),
+        replay=schemas.ReplayStatus(name=name, **session.status()),
+    )
+    await websocket.send_text(hello.model_dump_json())
     session.sent_seq = first.seq
     await websocket.send_bytes(await asyncio.to_thread(session.frame, first))  # drawn at once
     inbox: asyncio.Queue[str | None] = asyncio.Queue(64)
@@ -267,50 +285,54 @@ async def _drive(
         if text is None:
             return
         if text:
-            reply = _handle(session, text)
-            if reply is not None:
-                await websocket.send_text(json.dumps(reply))
+            await websocket.send_text(_handle(session, text))
         was_playing = session.playing
         try:
             tick = await asyncio.to_thread(session.advance)
         except RecordingError as error:  # a damaged chunk: say so, stop there, stay connected
             session.playing = False
-            await websocket.send_text(json.dumps({"type": "error", "message": str(error)}))
+            await websocket.send_text(_error(str(error)))
             continue
         if tick is not None:
             await websocket.send_bytes(await asyncio.to_thread(session.frame, tick))
         if was_playing and not session.playing:
-            await websocket.send_text(json.dumps(session.status()))
+            await websocket.send_text(_status(session))
 
 
-def _handle(session: ReplaySession, text: str) -> dict[str, Any] | None:
+def _status(session: ReplaySession) -> str:
+    return schemas.ReplayStatus(**session.status()).model_dump_json()
+
+
+def _error(message: str) -> str:
+    return schemas.StreamError(message=message).model_dump_json()
+
+
+def _subscribe(session: ReplaySession, fields: object) -> str:
+    if not isinstance(fields, list):
+        return _error("fields: expected a list of field keys")
+    accepted, rejected = accept_keys(fields)
+    session.keys = tuple(accepted)
+    session.sent_seq = None  # send the frame under the cursor again, with its fields
+    return schemas.Subscribed(fields=accepted, rejected=rejected).model_dump_json()
+
+
+def _handle(session: ReplaySession, text: str) -> str:
+    """The answer to one client message: the status, a subscription's answer, or an error."""
     if len(text) > MAX_CLIENT_MESSAGE_BYTES:
-        return {
-            "type": "error",
-            "message": f"messages are at most {MAX_CLIENT_MESSAGE_BYTES} bytes",
-        }
+        return _error(f"messages are at most {MAX_CLIENT_MESSAGE_BYTES} bytes")
     try:
         request = json.loads(text)
     except json.JSONDecodeError as error:
-        return {"type": "error", "message": f"malformed JSON: {error.msg}"}
+        return _error(f"malformed JSON: {error.msg}")
     if not isinstance(request, dict):
-        return {"type": "error", "message": "expected a JSON object"}
+        return _error("expected a JSON object")
     if request.get("type") == "subscribe":
         return _subscribe(session, request.get("fields"))
     try:
         session.handle(request)
     except ReplayError as error:
-        return {"type": "error", "message": str(error)}
-    return session.status()
-
-
-def _subscribe(session: ReplaySession, fields: object) -> dict[str, Any]:
-    if not isinstance(fields, list):
-        return {"type": "error", "message": "fields: expected a list of field keys"}
-    accepted, rejected = accept_keys(fields)
-    session.keys = tuple(accepted)
-    session.sent_seq = None  # send the frame under the cursor again, with its fields
-    return {"type": "subscribed", "fields": accepted, "rejected": rejected}
+        return _error(str(error))
+    return _status(session)
 
 
 async def _read(websocket: WebSocket, inbox: asyncio.Queue[str | None]) -> None:

@@ -8,7 +8,7 @@ import type { FrameBody } from "../protocol.js";
 import { AbOverlay } from "./abview.js";
 import { Plots } from "./plots.js";
 import { Timeline } from "./timeline.js";
-import type { FrameListener, LoopEvent, RecordingEntry, ReplayHost, ReplayStatus, WhatIfAnswer } from "./types.js";
+import type { FrameListener, LoopEvent, RecordingEntry, ReplayHello, ReplayHost, ReplayStatus, WhatIfAnswer } from "./types.js";
 
 const SPEEDS = [1 / 16, 1 / 8, 1 / 4, 1 / 2, 1, 2, 4, 8, 16];
 const LIVE = "live";
@@ -198,11 +198,9 @@ export class ReplayPanel implements FrameListener {
 
   // --- the stream's messages (called by the page) -------------------------------------------
 
-  onHello(message: Record<string, unknown>): void {
-    const replay = message["replay"] as ReplayStatus | undefined;
-    if (!replay) return;
-    this.onStatus({ ...replay, type: "replay" });
-    const params = (message["params"] as { name: string; value: number }[] | undefined) ?? [];
+  onHello(hello: ReplayHello): void {
+    this.onStatus(hello.replay);
+    const params = hello.params;
     const chosen = this.whatifParam.value;
     this.whatifParam.replaceChildren(...params.map((p) => el("option", { value: p.name, text: p.name, "data-value": String(p.value) })));
     if (params.some((p) => p.name === chosen)) this.whatifParam.value = chosen;
@@ -218,7 +216,7 @@ export class ReplayPanel implements FrameListener {
 
   onStatus(status: ReplayStatus): void {
     this.status = status;
-    this.timeline.set(status.start_ns, status.end_ns, this.name === LIVE ? this.events : this.events);
+    this.timeline.set(status.start_ns, status.end_ns, this.events);
     this.plots.start_ns = status.start_ns;
     this.plots.end_ns = status.end_ns;
     this.play.textContent = status.playing ? "Pause" : "Play";

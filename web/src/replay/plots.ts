@@ -50,8 +50,8 @@ export class Plots {
 
   /** The CSV of [from, to] of the open recording (the server writes every tick). */
   csvUrl(from_ns: number, to_ns: number): string {
-    const q = new URLSearchParams({ from_ns: String(from_ns), to_ns: String(to_ns), format: "csv" });
-    return `/api/recordings/${encodeURIComponent(this.name)}/series?${q.toString()}`;
+    const q = new URLSearchParams({ from_ns: String(from_ns), to_ns: String(to_ns) });
+    return `/api/recordings/${encodeURIComponent(this.name)}/series.csv?${q.toString()}`;
   }
 
   async follow(cursor_ns: number): Promise<void> {

@@ -1,61 +1,14 @@
-// Replay's messages (docs/recordings.md): the recordings list, the replay stream's status, the
-// events, what-if answers; and what the replay panel needs from the page that hosts it.
+// Replay's messages (generated from server/console/schemas.py: the recordings, the replay stream's
+// status, events, what-if answers), and what the replay panel needs from the page that hosts it.
 
 import type { Api } from "../api.js";
-import type { FrameBody, LoopEvent } from "../protocol.js";
+import type { FrameBody } from "../protocol.js";
+import type { Event, RecordingOut, ReplayHello, ReplayStatus, WhatIfFrame, WhatIfOut } from "../wire.gen.js";
 
-export interface RecordingEntry {
-  name: string;
-  start_ns: number | null;
-  end_ns: number | null;
-  duration_s: number;
-  size_bytes: number;
-  finished: boolean;
-  status: "finished" | "recovered" | "unfinished" | "damaged";
-  reason: string | null;
-  started_utc: string | null;
-  version: string | null;
-  current: boolean;
-  score: { for: number; against: number };
-  events: number;
-}
-
-export interface ReplayStatus {
-  type: "replay";
-  t_ns: number;
-  start_ns: number;
-  end_ns: number;
-  playing: boolean;
-  speed: number;
-  skip_stopped: boolean;
-  ended: boolean;
-}
-
-export type { LoopEvent };
-
-export interface PlanJson {
-  mode: string;
-  kicker: number | null;
-  robots: { id: number; role: string; command: string; target: { x: number; y: number } }[];
-}
-
-export interface WhatIfFrame {
-  t_ns: number;
-  seq: number;
-  recorded: PlanJson;
-  replanned: PlanJson;
-  changed: boolean;
-  changed_robots: number[];
-}
-
-export interface WhatIfAnswer {
-  frames: WhatIfFrame[];
-  frames_planned: number;
-  frames_changed: number;
-  changed_fraction: number;
-  per_robot: Record<string, { planned: number; changed: number; changed_fraction: number }>;
-  truncated: boolean;
-}
+export type { ReplayHello, ReplayStatus, WhatIfFrame };
+export type LoopEvent = Event;
+export type RecordingEntry = RecordingOut;
+export type WhatIfAnswer = WhatIfOut;
 
 /** What the page gives the replay panel: its API client, the stream to switch, the field. */
 export interface ReplayHost {
@@ -75,5 +28,5 @@ export interface ReplayHost {
 export interface FrameListener {
   onFrame(frame: FrameBody): void;
   onStatus(status: ReplayStatus): void;
-  onHello(message: Record<string, unknown>): void;
+  onHello(hello: ReplayHello): void;
 }
