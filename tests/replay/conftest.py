@@ -1,6 +1,6 @@
 """A real recording for the replay tests: ten simulated seconds through the match loop and its
 recorder on a manual clock, with the operator's actions in it (a weight change, a pause, a
-failure, a halt), and the frames the loop published kept to compare with."""
+failure, a halt) and a goal, and the frames the loop published kept to compare with."""
 
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ from server.recording.writer import Recorder
 from tests.console.servers import TOKEN
 
 TICKS = 600
+GOAL_TICK = 500
 
 
 @dataclass
@@ -71,6 +72,8 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> Recorded:
             loop.halt_now("operator")
         if i == 450:
             loop.call(loop.start)
+        if i == GOAL_TICK:  # the ball sent into the opponent's goal: the referee scores it
+            source.simulator.match.physics.teleport_ball(1.25, 0.0, 4.0, 0.0)
         loop.tick()
         clock.advance(loop.period_ns)
     return Recorded(recorder.close(), published.ticks)

@@ -73,10 +73,10 @@ def test_the_recording_lists_its_events_and_serves_a_frame(
     assert entry["status"] == "finished"
     assert entry["reason"] is None
     assert entry["duration_s"] == round((entry["end_ns"] - entry["start_ns"]) / 1e9, 3)
-    assert entry["score"] == {"for": 0, "against": 0}
+    assert entry["score"] == {"for": 1, "against": 0}
     events = review.get(f"/api/recordings/{recorded.path.name}/events").json()["events"]
     kinds = [e["kind"] for e in events]
-    for kind in ("params", "paused", "running", "failure", "halted"):
+    for kind in ("params", "paused", "running", "failure", "halted", "goal_for"):
         assert kind in kinds
     live = recorded.published[333]
     frame = review.get(

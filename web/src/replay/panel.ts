@@ -87,8 +87,8 @@ export class ReplayPanel implements FrameListener {
         button("replay-step-forward", "|▶", "one frame forward (→)", () => this.step(1)),
         this.speed,
         this.kind,
-        button("replay-prev-event", "⏮ event", "previous event of this kind", () => this.jump(-1)),
-        button("replay-next-event", "event ⏭", "next event of this kind", () => this.jump(1)),
+        button("replay-prev-event", "◀ event", "previous event of this kind", () => this.jump(-1)),
+        button("replay-next-event", "event ▶", "next event of this kind", () => this.jump(1)),
       ),
       el("div", { class: "buttons" }, bookmarkLabel, button("replay-bookmark", "Bookmark", "a bookmark here (token)", () => void this.bookmark(bookmarkLabel.value))),
       el(
