@@ -27,13 +27,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _line(rec: RecordingInfo) -> str:
-    state = "finished" if rec.finished else "unfinished"
     if rec.problem and not rec.messages:
         return f"{rec.path.name}  unreadable: {rec.problem}"
-    return (
-        f"{rec.path.name}  {state}  {rec.duration_s:8.1f} s  {rec.messages:8d} messages  "
+    line = (
+        f"{rec.path.name}  {rec.status}  {rec.duration_s:8.1f} s  {rec.messages:8d} messages  "
         f"{rec.size_bytes / 1e6:7.2f} MB"
     )
+    return line if rec.newer_version is None else f"{line}  ({rec.newer_version})"
 
 
 def run(args: argparse.Namespace) -> int:
