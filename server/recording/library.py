@@ -99,12 +99,16 @@ class Library:
             cached = self._infos.get(path)
         if cached is not None and cached[0] == stamp:
             return cached[1]
+        recorder = self.current()
+        current = recorder is not None and path in (recorder.path, recorder.part_path)
+        if current and recorder is not None and path == recorder.part_path:
+            # Being written: reading it would scan a growing file on every listing.
+            info = RecordingInfo(path, False, stamp[0], recorder.written, {}, None, None, {})
+            return Entry(info, True, 0, 0, len(recorder.events))
         try:
             info = catalogue.info(path)
         except RecordingError as error:
             info = RecordingInfo(path, False, stamp[0], 0, {}, None, None, {}, str(error))
-        recorder = self.current()
-        current = recorder is not None and path in (recorder.path, recorder.part_path)
         events = self._events_for_summary(path, info)
         goals_for = sum(1 for e in events if e.kind == "goal_for")
         goals_against = sum(1 for e in events if e.kind == "goal_against")

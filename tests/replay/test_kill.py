@@ -1,6 +1,6 @@
 """A console killed with SIGKILL at a random moment: its recording recovers, opens for replay,
-and loses at most about a second (DESIGN.md §7). ``MAPS_FAULT_KILLS`` sets how many kills (the
-fault battery runs 30; ``make test`` a short few)."""
+and loses at most about a second (DESIGN.md §7). ``MAPS_FAULTS=full`` (the fault battery) kills
+30 times, ``make test`` 3; ``MAPS_FAULT_KILLS`` sets any count."""
 
 from __future__ import annotations
 
@@ -16,7 +16,8 @@ from server.recording.catalogue import info, recover
 from server.recording.reader import RecordingReader
 from tests.console.servers import ServeProcess
 
-KILLS = int(os.environ.get("MAPS_FAULT_KILLS", "3"))
+FULL = os.environ.get("MAPS_FAULTS", "") == "full"
+KILLS = int(os.environ.get("MAPS_FAULT_KILLS", "30" if FULL else "3"))
 LOST_AT_MOST_NS = 1_000_000_000
 
 

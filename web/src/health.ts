@@ -59,7 +59,8 @@ export function showEvents(events: { kind: string; detail: string }[]): void {
 export async function pollHealth(api: Api): Promise<void> {
   try {
     const h = await api.get<Health>("/api/health");
-    setText("health-status", `${h.status}; ${h.stream_clients} viewers (${h.stream_lagging} lagging); ${h.loop_errors} loop errors`);
+    const alarms = h.alarms?.length ? ` ALARM: ${h.alarms.join("; ")};` : "";
+    setText("health-status", `${h.status};${alarms} ${h.stream_clients} viewers (${h.stream_lagging} lagging); ${h.loop_errors} loop errors`);
     $("health-status").dataset["ok"] = String(h.status === "ok");
   } catch (error) {
     setText("health-status", `unreachable: ${String(error)}`);
