@@ -104,7 +104,10 @@ class Library:
         if current and recorder is not None and path == recorder.part_path:
             # Being written: reading it would scan a growing file on every listing.
             info = RecordingInfo(path, False, stamp[0], recorder.written, {}, None, None, {})
-            return Entry(info, True, 0, 0, len(recorder.events))
+            kinds = [e.kind for e in recorder.events]
+            return Entry(
+                info, True, kinds.count("goal_for"), kinds.count("goal_against"), len(kinds)
+            )
         try:
             info = catalogue.info(path)
         except RecordingError as error:
