@@ -71,6 +71,8 @@ export class ReplayPanel implements FrameListener {
       b.addEventListener("click", action);
       return b;
     };
+    const skip = el("input", { "data-testid": "replay-skip-stopped", type: "checkbox", checked: "" }) as HTMLInputElement;
+    skip.addEventListener("change", () => this.host.send({ op: "skip_stopped", on: skip.checked }));
     const bookmarkLabel = el("input", { "data-testid": "replay-bookmark-label", placeholder: "bookmark label" }) as HTMLInputElement;
     const timelineBox = el("div", { class: "replay-timeline-box" });
     const plotsBox = el("div", { class: "replay-plots", "data-testid": "replay-plots" });
@@ -89,6 +91,7 @@ export class ReplayPanel implements FrameListener {
         this.kind,
         button("replay-prev-event", "◀ event", "previous event of this kind", () => this.jump(-1)),
         button("replay-next-event", "event ▶", "next event of this kind", () => this.jump(1)),
+        el("label", { title: "while playing, skip where the match clock stood still" }, skip, " skip stopped clock"),
       ),
       el("div", { class: "buttons" }, bookmarkLabel, button("replay-bookmark", "Bookmark", "a bookmark here (token)", () => void this.bookmark(bookmarkLabel.value))),
       el(
