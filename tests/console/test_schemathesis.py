@@ -22,6 +22,7 @@ pytestmark = pytest.mark.slow
 EXAMPLES = {schemathesis.GenerationMode.POSITIVE: 80, schemathesis.GenerationMode.NEGATIVE: 80}
 
 
+@pytest.mark.timeout(900)  # 160 cases for each of some 30 operations, on a shared machine
 def test_no_input_makes_the_server_fail(tmp_path: Path) -> None:
     console_settings = ConsoleSettings(
         token=TOKEN,
