@@ -1,4 +1,5 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,replay,all}``: the benchmarks."""
+"""``maps-console bench {plan,...,replay,all}``: the benchmarks (server/benchmarks/),
+installed with the package so the command works wherever it is installed."""
 
 from __future__ import annotations
 
@@ -7,17 +8,17 @@ import importlib
 import json
 from typing import Protocol, cast
 
-from benchmarks.harness import Case, format_table
+from server.benchmarks.harness import Case, format_table
 from server.errors import UserError
 
 # Each module defines ``cases(quick: bool) -> list[Case]``.
 BENCHMARKS: dict[str, str] = {
-    "plan": "benchmarks.plan",
-    "vision": "benchmarks.vision",
-    "stream": "benchmarks.stream",
-    "sim": "benchmarks.sim",
-    "radio": "benchmarks.radio",
-    "replay": "benchmarks.replay",
+    "plan": "server.benchmarks.plan",
+    "vision": "server.benchmarks.vision",
+    "stream": "server.benchmarks.stream",
+    "sim": "server.benchmarks.sim",
+    "radio": "server.benchmarks.radio",
+    "replay": "server.benchmarks.replay",
 }
 
 

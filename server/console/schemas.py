@@ -232,19 +232,6 @@ class FailureIn(BaseModel):
     failed: bool = Field(description="true: the robot stops obeying and stands still")
 
 
-class Recording(BaseModel):
-    name: str
-    bytes: int
-    complete: bool
-    """False for a ``.part`` file: being written, or left by a crash."""
-
-
-class Recordings(BaseModel):
-    recording: bool
-    current: str | None
-    files: list[Recording]
-
-
 # --- the dashboard's own routes -------------------------------------------------------------
 
 

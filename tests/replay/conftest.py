@@ -15,7 +15,7 @@ from server.console.app import create_app
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
-from server.console.sources import SimRadio, SimSource
+from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import Tick
 from server.recording.library import Library
 from server.recording.writer import Recorder
@@ -52,7 +52,8 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> Recorded:
     loop = MatchLoop(
         source,
         source.calibration(),
-        SimRadio(source),
+        sim_radio(source),
+        sim=source,
         clock=clock,
         recorder=recorder,
         publisher=published,
@@ -60,8 +61,7 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> Recorded:
     recorder.record_params(clock.now_ns(), loop.params, {}, "start")
     for i in range(TICKS):
         if i == 120:
-            change = {"base_ramp_height": 55.0}
-            loop.set_params(loop.params.updated(change), change, "api")
+            loop.call(lambda: loop.update_params({"base_ramp_height": 55.0}, "api"))
         if i == 200:
             loop.call(loop.pause)
         if i == 260:

@@ -18,7 +18,7 @@ import pytest
 
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
-from server.console.sources import SimRadio, SimSource
+from server.console.sim_source import SimSource, sim_radio
 from server.recording.writer import ALARM, FLUSH_EVERY_S, Recorder
 from tests.console.servers import ServeProcess
 
@@ -62,7 +62,9 @@ class _FileKept:
 def _loop(recorder: Recorder) -> tuple[MatchLoop, ManualClock]:
     source = SimSource()
     clock = ManualClock(start_ns=1_000_000_000)
-    loop = MatchLoop(source, source.calibration(), SimRadio(source), clock=clock, recorder=recorder)
+    loop = MatchLoop(
+        source, source.calibration(), sim_radio(source), sim=source, clock=clock, recorder=recorder
+    )
     return loop, clock
 
 

@@ -79,10 +79,10 @@ def params_log(console: ConsoleDep, since: Annotated[int, Query(ge=0)] = 0) -> s
             by=c.by,
             changes=c.changes,
         )
-        for c in list(loop.param_log)
+        for c in list(loop.params_changed.entries)
         if c.rev > since
     ]
-    return schemas.ParamsLog(rev=loop.param_rev, entries=entries)
+    return schemas.ParamsLog(rev=loop.params_changed.rev, entries=entries)
 
 
 @router.get("/presets")
@@ -114,7 +114,7 @@ async def load_preset(console: ConsoleDep, name: PresetName) -> schemas.ParamsOu
     loop = console.loop
 
     def apply() -> schemas.ParamsOut:
-        loop.apply_params(params, params.changed(), f"preset {name}")
+        loop.update_params(params.changed(), f"preset:{name}", from_defaults=True)
         return views.params(console)
 
     return await in_loop(console, apply)

@@ -21,11 +21,11 @@ import numpy as np
 import orjson
 from mcap.reader import NonSeekingReader
 
-from benchmarks.harness import Case
+from server.benchmarks.harness import Case
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.replay import ReplaySession
-from server.console.sources import SimRadio, SimSource
+from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import Tick
 from server.recording import topics, whatif
 from server.recording.backlog import Backlog, TickTee
@@ -40,7 +40,7 @@ def _match(n: int) -> list[Tick]:
     """``n`` ticks of a simulated match in play, through the real loop."""
     sim = SimSource()
     clock = ManualClock(start_ns=1_000_000_000)
-    loop = MatchLoop(sim, sim.calibration(), SimRadio(sim), clock=clock)
+    loop = MatchLoop(sim, sim.calibration(), sim_radio(sim), sim=sim, clock=clock)
     ticks = []
     for _ in range(n):
         ticks.append(loop.tick())
