@@ -4,6 +4,7 @@ written has no index yet), and the fan-out that hands each tick to it and to the
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import threading
 from collections import deque
 
@@ -25,6 +26,14 @@ class Backlog:
 
     # the recorder's side (the loop's thread)
     def record_tick(self, tick: Tick) -> None:
+        # Kept lean, 30 s of ticks being 1,800 of them: the working fields are recomputed when
+        # replayed, and the simulator's truth is not in a frame.
+        sim = tick.sim
+        tick = dataclasses.replace(
+            tick,
+            fields=None,
+            sim=None if sim is None else dataclasses.replace(sim, truth=tick.world),
+        )
         with self._lock:
             self._ticks.append(tick)
             while self._ticks and tick.t_ns - self._ticks[0].t_ns > self.span_ns:
