@@ -24,6 +24,7 @@ from types import FrameType
 from typing import NoReturn
 
 import uvicorn
+from fastapi import FastAPI
 
 from server.console.app import create_app
 from server.console.runtime import Console, build_console
@@ -126,7 +127,19 @@ class _Server(uvicorn.Server):
                 await asyncio.wait_for(self._wake.wait(), 0.1)
 
 
-def _bind(settings: ConsoleSettings) -> socket.socket:
+def server_config(app: FastAPI) -> uvicorn.Config:
+    return uvicorn.Config(
+        app,
+        log_level="warning",
+        # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
+        timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
+        lifespan="on",
+        # A client's messages are small subscriptions; a bigger one closes its socket (1009).
+        ws_max_size=WS_MAX_MESSAGE_BYTES,
+    )
+
+
+def bind(settings: ConsoleSettings) -> socket.socket:
     family = socket.AF_INET6 if ":" in settings.host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -171,25 +184,20 @@ def run(args: argparse.Namespace) -> int:
     if args.no_record:
         settings = settings.model_copy(update={"record": None})
     settings = settings.with_token()
-    sock = _bind(settings)
+    sock = bind(settings)
     try:
         console = build_console(settings)
     except BaseException:
         sock.close()
         raise
     app = create_app(settings, build=lambda _: console)
-    config = uvicorn.Config(
-        app,
-        log_level="warning",
-        # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
-        timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
-        lifespan="on",
-        # A client's messages are small subscriptions; a bigger one closes its socket (1009).
-        ws_max_size=WS_MAX_MESSAGE_BYTES,
-    )
+    config = server_config(app)
     server = _Server(config, console)
     port = sock.getsockname()[1]
-    recording = "off" if console.recorder is None else str(console.recorder.path)
+    recorder = console.recorder
+    recording = "off" if recorder is None else str(recorder.path)
+    if recorder is not None and recorder.alarm is not None:
+        recording = f"FAILED ({recorder.alarm}); the match goes on"
     print(f"MAPS Console: {settings.dashboard_url(port)}", flush=True)
     print(
         f"  source {console.source_name}, radio {settings.radio}, recording {recording}", flush=True

@@ -169,6 +169,7 @@ class MatchLoop(MatchControl):
         world = result.world if result is not None else seeing.world()
         plan: Plan | None = None
         fields: Inspection | None = None
+        memory_in = self.planner.memory
         if frame is not None and result is not None:
             plan, fields = self._plan(world)
             if plan is not None and self.league is not None:
@@ -181,6 +182,9 @@ class MatchLoop(MatchControl):
             if controls is not None:
                 for kind, detail in controls.take_events():
                     self._event(kind, detail)
+        if self.recorder is not None:
+            for alarm in self.recorder.take_alarms():
+                self._event(alarm.kind, alarm.detail)
         tick = Tick(
             seq=self.seq,
             t_ns=start_ns,
@@ -200,6 +204,7 @@ class MatchLoop(MatchControl):
             fields=fields,
             events=tuple(self._tick_events),
             radio_tx=radio_tx,
+            memory=memory_in,
         )
         if self.recorder is not None:
             self.recorder.record_tick(tick)

@@ -4,12 +4,11 @@ recorder, loop and the stream's broadcaster. Built in the app's lifespan, never 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from server import __version__
 from server.console.loop import MatchLoop
-from server.console.recorder import Recorder
 from server.console.settings import SSLSIM, ConsoleSettings
 from server.console.sim_source import SimSource, sim_radio
 from server.console.sources import open_source, parse_source
@@ -22,6 +21,8 @@ from server.league.view import LeagueView, TeamColour
 from server.maps.planner import Planner, warm_up
 from server.radio.interface import RadioLink
 from server.radio.link import SerialLink
+from server.recording.backlog import Backlog, TickTee
+from server.recording.writer import Recorder
 from server.snapshot import load_initial
 
 
@@ -32,6 +33,8 @@ class Console:
     hub: Broadcaster
     recorder: Recorder | None
     started_ns: int
+    backlog: Backlog = field(default_factory=Backlog)
+    """The last 30 s of ticks, for instant replay."""
     closed: bool = False
 
     @property
@@ -92,23 +95,14 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
             world_out.close()
         raise
     hub = Broadcaster() if hub is None else hub
+    backlog = Backlog()
     recorder = None
     if settings.record is not None:
-        try:
-            recorder = Recorder(
-                settings.record,
-                metadata={
-                    "source": str(spec),
-                    "radio": settings.radio,
-                    "version": __version__,
-                },
-            )
-        except OSError as error:
-            radio.close()
-            source.close()
-            if world_out is not None:
-                world_out.close()
-            raise UserError(f"--record {settings.record}: cannot write there ({error})") from None
+        # A folder that cannot be written raises the recorder's alarm; the match still starts.
+        recorder = Recorder(
+            settings.record,
+            metadata={"source": str(spec), "radio": settings.radio, "version": __version__},
+        )
     warm_up()  # the first tick must not wait for numba to compile the planner
     loop = MatchLoop(
         source,
@@ -119,7 +113,7 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         world_out=world_out,
         planner=Planner(),
         publisher=hub,
-        recorder=recorder,
+        recorder=TickTee(backlog, recorder),
         initial=initial,
         fps=settings.fps,
         stale_after_ms=settings.stale_after_ms,
@@ -127,4 +121,4 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
     )
     if recorder is not None:
         recorder.record_params(time.monotonic_ns(), loop.params, {}, "start")
-    return Console(settings, loop, hub, recorder, time.monotonic_ns())
+    return Console(settings, loop, hub, recorder, time.monotonic_ns(), backlog)

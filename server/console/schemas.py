@@ -31,9 +31,19 @@ _SENT = ConfigDict(json_schema_serialization_defaults_required=True)
 FieldKind = Literal[FIELD_KINDS]  # type: ignore[valid-type]
 
 
+class RecorderHealth(BaseModel):
+    status: Literal["recording", "failed", "closed"]
+    path: str | None
+    written: int
+    dropped: int
+    alarm: str | None
+    """Why the recording stopped (a full disk, a read-only or lost folder); the match goes on."""
+
+
 class Health(BaseModel):
     status: Literal["ok", "degraded"]
-    """``degraded``: vision is stale, the radio link is down or the loop has stopped."""
+    """``degraded``: vision is stale, the radio link is down, the loop has stopped, or an alarm
+    is raised (see ``alarms``)."""
     reasons: list[str] = []
     """Why it is degraded, one line each (``radio: write to ... timed out: ...``)."""
     version: str
@@ -47,6 +57,11 @@ class Health(BaseModel):
     loop_alive: bool
     loop_errors: int
     recording: str | None
+    recorder: RecorderHealth | None = None
+    alarms: list[str] = []
+    """What needs the operator's attention, one line each (the recorder's alarm)."""
+    mode: Literal["live", "review"] = "live"
+    """``review``: ``maps-console replay``, recordings only (no loop, no radio)."""
     uptime_s: float
     stream_clients: int
     stream_lagging: int
@@ -220,19 +235,6 @@ class MatchSettingsIn(BaseModel):
 class FailureIn(BaseModel):
     model_config = _STRICT
     failed: bool = Field(description="true: the robot stops obeying and stands still")
-
-
-class Recording(BaseModel):
-    name: str
-    bytes: int
-    complete: bool
-    """False for a ``.part`` file: being written, or left by a crash."""
-
-
-class Recordings(BaseModel):
-    recording: bool
-    current: str | None
-    files: list[Recording]
 
 
 # --- the dashboard's own routes -------------------------------------------------------------
@@ -502,11 +504,142 @@ class FrameBody(BaseModel):
     """The planner's chosen cell [iy, ix] of each subscribed whole field."""
 
 
+class ReplayStatus(BaseModel):
+    """Server to client on ``/ws/replay`` (text): where the cursor is and how it moves; the
+    answer to every op."""
+
+    model_config = _SENT
+
+    type: Literal["replay"] = "replay"
+    t_ns: int
+    start_ns: int
+    end_ns: int
+    playing: bool
+    speed: float
+    """Negative: backwards."""
+    skip_stopped: bool
+    ended: bool
+    name: str | None = None
+
+
+class ReplayHello(Hello):
+    """The first message of ``/ws/replay``: the live hello, and the recording's span."""
+
+    replay: ReplayStatus
+
+
 WIRE_MODELS: tuple[type[BaseModel], ...] = (
     Hello,
     Subscribe,
     Subscribed,
     StreamError,
     FrameBody,
+    ReplayStatus,
+    ReplayHello,
 )
 """The stream's messages, which no route declares (the REST models come from the app's routes)."""
+
+
+# --- recordings and replay (DESIGN.md §4) -------------------------------------------------------
+
+
+class Score(BaseModel):
+    model_config = ConfigDict(populate_by_name=True)
+    goals_for: int = Field(serialization_alias="for")
+    goals_against: int = Field(serialization_alias="against")
+
+
+class RecordingOut(BaseModel):
+    name: str
+    start_ns: int | None
+    end_ns: int | None
+    duration_s: float
+    size_bytes: int
+    finished: bool
+    status: Literal["finished", "recovered", "unfinished", "damaged"]
+    """``unfinished``: a ``.part`` being written or left by a crash (``recordings recover``);
+    ``damaged``: not readable as a recording (``reason`` says why)."""
+    reason: str | None
+    started_utc: str | None
+    version: str | None
+    current: bool
+    """The recording this console is writing now."""
+    score: Score
+    events: int
+
+
+class RecordingsOut(BaseModel):
+    recordings: list[RecordingOut]
+    recording: bool
+    """Whether this console is recording (False in review mode or with recording off)."""
+    current: str | None
+
+
+class EventsOut(BaseModel):
+    events: list[Event]
+
+
+class FrameOut(BaseModel):
+    """The newest recorded tick at or before a time."""
+
+    t_ns: int
+    seq: int
+    world: WorldSnapshot
+    plan: PlanSnapshot | None
+    params: dict[str, float]
+    """The weights in force at that tick."""
+    state: RunState
+    events: list[Event]
+
+
+class WhatIfFrame(BaseModel):
+    t_ns: int
+    seq: int
+    recorded: PlanSnapshot
+    replanned: PlanSnapshot
+    changed: bool
+    changed_robots: list[int]
+    """Robots whose command or target differs."""
+
+
+class RobotChanges(BaseModel):
+    planned: int
+    changed: int
+    changed_fraction: float
+
+
+class WhatIfOut(BaseModel):
+    frames: list[WhatIfFrame]
+    """One moment: its frame; a range: the changed frames (at most 500, see ``truncated``)."""
+    frames_planned: int
+    frames_changed: int
+    changed_fraction: float
+    per_robot: dict[str, RobotChanges]
+    """By robot id: how often its decision (command and target) changes."""
+    truncated: bool
+
+
+class SeriesOut(BaseModel):
+    """What the replay plots show, a row per tick (thinned evenly to at most 2000 rows)."""
+
+    columns: list[str]
+    rows: list[list[int | float | str | None]]
+    every: int
+    """One row in this many ticks."""
+
+
+class WhatIfIn(BaseModel):
+    """One moment (``t_ns``), a range (``from_ns``, ``to_ns``) or, with neither, the whole
+    recording, re-planned with ``params`` on top of the weights in force at each tick."""
+
+    model_config = _STRICT
+    t_ns: int | None = Field(None, ge=0)
+    from_ns: int | None = Field(None, ge=0)
+    to_ns: int | None = Field(None, ge=0)
+    params: dict[str, float] = Field(default_factory=dict, max_length=200)
+
+
+class BookmarkIn(BaseModel):
+    model_config = _STRICT
+    t_ns: int = Field(ge=0)
+    label: str = Field("", max_length=120)

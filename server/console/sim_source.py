@@ -146,6 +146,7 @@ class SimSource:
             goals_against=match.metrics.goals_against,
             holding=self.holding,
             truth=self.truth(),
+            locked_robots=match.metrics.locked_robots,
         )
 
 

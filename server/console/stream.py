@@ -21,6 +21,24 @@ from server.maps.inspect import FieldKeyError, parse_field_key
 MAX_SUBSCRIPTIONS = 8
 
 
+def accept_keys(keys: list[object]) -> tuple[list[str], dict[str, str]]:
+    """A client's requested field keys (live or replay): (accepted, {rejected key: why}), at
+    most ``MAX_SUBSCRIPTIONS`` of them."""
+    accepted: list[str] = []
+    rejected: dict[str, str] = {}
+    for raw in keys[:64]:  # a bound on the work one message can ask for
+        try:
+            key = str(parse_field_key(raw))
+        except FieldKeyError as error:
+            rejected[str(raw)[:60]] = str(error)
+            continue
+        if len(accepted) >= MAX_SUBSCRIPTIONS:
+            rejected[key] = f"at most {MAX_SUBSCRIPTIONS} fields per client"
+        elif key not in accepted:
+            accepted.append(key)
+    return accepted, rejected
+
+
 class Client:
     """One viewer's latest-wins slot: ``next`` waits for a frame newer than the last one sent."""
 
@@ -94,18 +112,7 @@ class Broadcaster:
 
     def subscribe(self, client: Client, keys: list[object]) -> tuple[list[str], dict[str, str]]:
         """Replace a client's subscriptions; returns (accepted keys, {rejected key: why})."""
-        accepted: list[str] = []
-        rejected: dict[str, str] = {}
-        for raw in keys[:64]:  # a bound on the work one message can ask for
-            try:
-                key = str(parse_field_key(raw))
-            except FieldKeyError as error:
-                rejected[str(raw)[:60]] = str(error)
-                continue
-            if len(accepted) >= MAX_SUBSCRIPTIONS:
-                rejected[key] = f"at most {MAX_SUBSCRIPTIONS} fields per client"
-            elif key not in accepted:
-                accepted.append(key)
+        accepted, rejected = accept_keys(keys)
         client.keys = tuple(accepted)
         self._refresh_keys()
         return accepted, rejected

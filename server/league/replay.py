@@ -19,7 +19,6 @@ import numpy as np
 import numpy.typing as npt
 from mcap.reader import McapReader, make_reader
 
-from server.console import topics
 from server.console.ticks import LoopEvent
 from server.field import FieldSpec
 from server.league.encode import detection_packet, geometry_packet
@@ -28,7 +27,8 @@ from server.league.referee import RefereeState, changes, referee_state
 from server.league.view import LeagueView, TeamColour
 from server.league.vision import LeagueVision
 from server.league.wire import PacketError, parse_referee
-from server.snapshot import SnapshotError, world_from_dict
+from server.recording import records, topics
+from server.snapshot import SnapshotError
 from server.world import WorldState
 
 WARMUP_NS = 150_000_000
@@ -150,11 +150,8 @@ def export_recording(
         to_unix_ns = _unix_offset_ns(reader)
         for _, _, message in reader.iter_messages(topics=[topics.WORLD]):
             try:
-                data = json.loads(message.data)
-                world, _ = world_from_dict(
-                    {k: data[k] for k in ("field", "ball", "home", "opponents") if k in data}
-                )
-            except (ValueError, SnapshotError, TypeError):
+                world = records.world_from_body(json.loads(message.data)["world"])
+            except (ValueError, KeyError, SnapshotError, TypeError):
                 skipped += 1
                 continue
             t_ns = message.log_time + to_unix_ns

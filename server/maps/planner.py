@@ -139,6 +139,16 @@ def plan_step(
     return PlanResult(plan, next_memory, None)
 
 
+def fields_as_planned(
+    world: WorldState, params: Params, memory: PlannerMemory | None = None
+) -> Inspection:
+    """The working fields exactly as ``plan_step`` inspected them for this world and the memory
+    going into it (the kicker, the hand-out order and the reallocated roles included), by the
+    reference: what a replay or a recorder shows for a tick planned without inspection."""
+    fields = plan_step(world, params, memory, use_fast=False, inspect=True).fields
+    return Inspection(None, None) if fields is None else fields
+
+
 def _with_roles(world: WorldState, roles: Mapping[int, Role]) -> WorldState:
     """The world as reallocation plans it: only the robots with a role, each in its role."""
     home = tuple(replace(r, role=roles[r.id]) for r in world.home if r.id in roles)

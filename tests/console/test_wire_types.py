@@ -14,8 +14,8 @@ from server.console.routes import ROUTERS
 from server.console.settings import ConsoleSettings
 from tests.console.servers import TOKEN
 
-NOT_JSON = {("GET", "/api/calibration/frame")}
-"""Routes that answer with something other than JSON (a camera image)."""
+NOT_JSON = {("GET", "/api/calibration/frame"), ("GET", "/api/recordings/{name}/series.csv")}
+"""Routes that answer with something other than JSON (a camera image, a CSV)."""
 
 
 def _routes() -> list[APIRoute]:

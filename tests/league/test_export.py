@@ -8,13 +8,12 @@ import orjson
 import pytest
 from mcap.writer import Writer
 
-from server.console import topics
 from server.field import FieldSpec
 from server.league.log import SslLog
 from server.league.replay import LogReplay, export_recording
 from server.league.view import TeamColour
 from server.league.wire import parse_wrapper
-from server.snapshot import world_to_dict
+from server.recording import records, topics
 from server.world import Ball, HomeRobot, Opponent, Role, WorldState
 
 START_MONO_NS = 5_000_000_000
@@ -27,7 +26,7 @@ def _recording(path: Path, frames: int = 30) -> None:
     with path.open("wb") as stream:
         writer = Writer(stream)
         writer.start()
-        name, schema = topics.SCHEMAS[topics.WORLD]
+        name, schema = topics.MAPS_SCHEMAS[topics.WORLD]
         schema_id = writer.register_schema(name, "jsonschema", orjson.dumps(schema))
         channel = writer.register_channel(topics.WORLD, "json", schema_id)
         writer.add_metadata(
@@ -46,7 +45,7 @@ def _recording(path: Path, frames: int = 30) -> None:
                 field,
                 t_ns,
             )
-            data = orjson.dumps({"seq": i, "t_ns": t_ns, **world_to_dict(world)})
+            data = orjson.dumps({"seq": i, "world": records.world_body(world)})
             writer.add_message(channel, log_time=t_ns, data=data, publish_time=t_ns)
         writer.finish()
 

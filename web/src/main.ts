@@ -10,8 +10,9 @@ import { Overlays, buildPicker } from "./overlays.js";
 import { ParamsPanel, Presets } from "./params.js";
 import { Probe } from "./probe.js";
 import type { FrameBody, Grid, Hello, ParamSpec } from "./protocol.js";
-import { type ConnectionState, LiveStream } from "./stream.js";
-import type { DashboardInfo } from "./wire.gen.js";
+import { mountReplay } from "./replay/panel.js";
+import { type ConnectionState, LIVE_PATH, LiveStream } from "./stream.js";
+import type { DashboardInfo, Health, ReplayHello } from "./wire.gen.js";
 
 const api = new Api(takeToken());
 const stats = {
@@ -43,14 +44,27 @@ const panel = new ParamsPanel(api, $("params"), $("change-log"));
 const controls = new MatchControls(api);
 const presets = new Presets(api, $("preset-select") as HTMLSelectElement, (p: ParamSpec[]) => panel.update(p, true));
 const probe = new Probe(api, $("probe"));
+let review = false;
 const stream = new LiveStream({
   hello: (h) => {
     const first = hello === null;
     hello = h;
     if (first) setUp(h);
+    if ("replay" in h) replay.onHello(h as ReplayHello);
   },
   frame: onFrame,
   connection: setConnection,
+  replay: (status) => replay.onStatus(status),
+});
+// Replay feeds this page's one renderer: its stream sends the live frames' format.
+const replay = mountReplay($("replay"), {
+  api,
+  streamFrom: (path) => stream.switchTo(path ?? (review ? null : LIVE_PATH)),
+  send: (message) => stream.send(message),
+  fieldCanvas: () => painter?.canvas ?? null,
+  toCanvasPx: (x_m, y_m) => (painter ? toCanvas(painter.view, x_m, y_m) : null),
+  live: () => !review,
+  feedback,
 });
 
 function setConnection(text: string, state: ConnectionState): void {
@@ -74,7 +88,8 @@ function onFrame(body: FrameBody, grids: Map<string, Grid>): void {
       }
     }
   }
-  if (body.events?.some((e) => e.kind === "params")) void panel.poll();
+  replay.onFrame(body);
+  if (body.events?.some((e) => e.kind === "params") && stream.path === LIVE_PATH) void panel.poll();
   if (body.events) showEvents(body.events);
   controls.setRobots(body.world.home.map((r) => r[0]));
   showRunState(body.state);
@@ -183,7 +198,16 @@ async function start(): Promise<void> {
   } catch (error) {
     feedback(`could not read the dashboard settings: ${String(error)}`, false);
   }
-  stream.connect();
+  try {
+    review = (await api.get<Health>("/api/health")).mode === "review";
+  } catch {
+    review = false;
+  }
+  document.body.dataset["mode"] = review ? "review" : "live";
+  if (!replay.openFromUrl()) {
+    if (review) stream.switchTo(null);
+    else stream.connect();
+  }
   void panel.poll();
   void pollHealth(api);
   window.setInterval(() => void panel.poll(), 1000);
