@@ -76,32 +76,37 @@ def monitor(
     t_ns = world.t_ns
     restart = last_t_ns is None or t_ns - last_t_ns > GAP_NS or t_ns < last_t_ns
     out: dict[int, Watch] = {}
+    ball = world.ball
+    hypot = math.hypot  # the same float as math.dist, without building tuples (a hot loop)
     for robot in world.home:
         x, y = robot.x_m, robot.y_m
         before = watches.get(robot.id)
-        if (
-            before is None
-            or restart
-            or math.dist((x, y), (before.last_x_m, before.last_y_m)) > (TELEPORT_M)
-        ):
+        jumped = before is not None and (
+            hypot(x - before.last_x_m, y - before.last_y_m) > TELEPORT_M
+        )
+        if before is None or restart or jumped:
             out[robot.id] = _fresh(x, y, t_ns)
             continue
         told = last_plan.get(robot.id)
-        goal = _goal(told, world)
-        ax, ay, at = before.anchor_x_m, before.anchor_y_m, before.anchor_t_ns
-        if (
-            goal is None
-            or math.dist((x, y), goal) <= GOAL_M
-            or math.dist((x, y), (ax, ay)) >= (PROGRESS_M)
-        ):
-            ax, ay, at = x, y, t_ns
+        command = None if told is None else told.command
+        bx, by, at = before.anchor_x_m, before.anchor_y_m, before.anchor_t_ns
+        moved = hypot(x - bx, y - by) >= PROGRESS_M
+        ax, ay = bx, by
+        if command is None or command is Command.HALT:
+            ax, ay, at = x, y, t_ns  # no goal: nothing to make progress on
+        else:
+            if command is Command.KICK:
+                goal = None if ball is None else (ball.x_m, ball.y_m)
+            else:
+                goal = (told.target_x_m, told.target_y_m)  # type: ignore[union-attr]
+            if goal is None or hypot(x - goal[0], y - goal[1]) <= GOAL_M or moved:
+                ax, ay, at = x, y, t_ns
         stalled_ns = t_ns - at
-        moved = math.dist((x, y), (before.anchor_x_m, before.anchor_y_m)) >= PROGRESS_M
         health: RobotHealth
         if before.health in (RobotHealth.FAILED, RobotHealth.LOCKED) and not moved:
             # Sticky until it is seen to move: a failed robot sent to its post may be given no
             # goal at all, and standing still then proves nothing.
-            ax, ay, at = before.anchor_x_m, before.anchor_y_m, before.anchor_t_ns
+            ax, ay, at = bx, by, before.anchor_t_ns
             health = before.health
         elif robot.age_ns > UNSEEN_NS:
             health = RobotHealth.FAILED
@@ -114,8 +119,8 @@ def monitor(
         else:
             health = RobotHealth.OK
         kick_since, kick_best = -1, math.inf
-        if told is not None and told.command is Command.KICK and world.ball is not None:
-            distance = math.dist((x, y), (world.ball.x_m, world.ball.y_m))
+        if command is Command.KICK and ball is not None:
+            distance = hypot(x - ball.x_m, y - ball.y_m)
             kick_since, kick_best = before.kick_since_ns, before.kick_best_m
             if kick_since < 0 or distance < kick_best - KICK_CLOSE_M:
                 kick_since, kick_best = t_ns, distance
@@ -128,15 +133,6 @@ def monitor(
             health = RobotHealth.SUSPECT
         out[robot.id] = Watch(health, ax, ay, at, x, y, kick_since, kick_best, cooldown)
     return out
-
-
-def _goal(told: RobotPlan | None, world: WorldState) -> tuple[float, float] | None:
-    """Where the robot was asked to go: its target, or the ball for a kicker."""
-    if told is None or told.command is Command.HALT:
-        return None
-    if told.command is Command.KICK:
-        return None if world.ball is None else (world.ball.x_m, world.ball.y_m)
-    return (told.target_x_m, told.target_y_m)
 
 
 def _in_contact(world: WorldState, robot_id: int, x_m: float, y_m: float) -> bool:

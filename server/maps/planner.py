@@ -108,7 +108,7 @@ def plan_step(
     penalties, roles, reallocated = None, memory.roles, None
     if params.reallocation >= 0.5:
         roles = reallocated = assign_roles(
-            world.field, world.home, health, memory.roles or {}, params
+            world.field, world.home, health, memory.roles or {}, params, use_fast=use_fast
         )
         doubted = [i for i, h in health.items() if h in DOUBTED and i in roles]
         penalties = dict.fromkeys(doubted, params.kicker_penalty_m) if doubted else None
@@ -127,9 +127,13 @@ def plan_step(
     out = []
     for robot in world.home:
         planned_robot = by_id.get(robot.id)
+        robot_health = health[robot.id]
         if planned_robot is None:  # failed: left out of every field, sent to its post
-            planned_robot = RobotPlan(robot.id, robot.role, Command.GOTO, *_post(world, robot))
-        out.append(planned_robot._replace(health=health[robot.id]))
+            x_m, y_m = _post(world, robot)
+            planned_robot = RobotPlan(robot.id, robot.role, Command.GOTO, x_m, y_m, robot_health)
+        elif planned_robot.health is not robot_health:  # most frames: every robot ok, no copy
+            planned_robot = planned_robot._replace(health=robot_health)
+        out.append(planned_robot)
     plan = Plan(mode, kicker, tuple(out), (time.perf_counter_ns() - start_ns) / 1000.0, notes)
     told = {r.id: r for r in out}
     next_memory = PlannerMemory(mode, kicker, watches, world.t_ns, told, roles)

@@ -63,12 +63,16 @@ def assign_roles(
     health: Mapping[int, RobotHealth],
     held: Mapping[int, Role],
     params: Params,
+    *,
+    use_fast: bool = False,
 ) -> dict[int, Role]:
     """The role of every available (not failed) robot this frame.
 
     The team's roles are the input's (one per robot, a goalie added if it has none), in
     ``PRIORITY`` order, as many as there are robots available. ``held`` is last frame's
-    assignment (a robot not in it holds its input role)."""
+    assignment (a robot not in it holds its input role). ``use_fast`` checks the held roles with
+    the numba kernel (the same answer; the reference's loop costs more than the rest of a fast
+    plan)."""
     available = [r for r in home if health.get(r.id, RobotHealth.OK) is not RobotHealth.FAILED]
     if not available:
         return {}
@@ -79,7 +83,7 @@ def assign_roles(
         team.pop()  # the team keeps its size: the last role gives way to the goal
     team = team[: len(available)]
     points = anchors(spec)
-    if _held_is_best(points, available, current, team, params.role_hysteresis_m):
+    if _held_is_best(points, available, current, team, params.role_hysteresis_m, use_fast):
         return {r.id: current[r.id] for r in available}
     roles: dict[int, Role] = {}
     if team and team[0] is Role.GOALIE:
@@ -132,11 +136,13 @@ def _held_is_best(
     current: Mapping[int, Role],
     team: list[Role],
     bonus_m: float,
+    use_fast: bool,
 ) -> bool:
     """True when the assignment below would keep every robot in its role, decided without it:
     each robot holds a distinct role of the team, no other robot is strictly nearer the goal
-    than the goalie less its bonus, and no robot is strictly better off in another role (then
-    no exchange of roles among several robots can lower the total either). The usual frame."""
+    than the goalie less its bonus, and the field robots' held roles beat every other way of
+    sharing those roles among them by more than ``STRICT_M`` (then the solver, which has a
+    unique optimum to find, would return them too). The usual frame."""
     roles = [current[r.id] for r in available]
     if len(set(roles)) != len(roles) or sorted(roles, key=PRIORITY.index) != team:
         return False
@@ -147,16 +153,48 @@ def _held_is_best(
         for r in available:
             if r is not keeper and math.hypot(r.x_m - gx, r.y_m - gy) <= kept:
                 return False
-    others = [role for role in team if role is not Role.GOALIE]
-    for r in available:
-        own = current[r.id]
-        if own is Role.GOALIE:
-            continue
-        ox, oy = points[own]
-        kept = math.hypot(r.x_m - ox, r.y_m - oy) - bonus_m
-        for role in others:
-            if role is not own:
-                x_m, y_m = points[role]
-                if math.hypot(r.x_m - x_m, r.y_m - y_m) <= kept:
-                    return False
-    return True
+    field = [r for r in available if current[r.id] is not Role.GOALIE]
+    held_points = [points[current[r.id]] for r in field]
+    # cost[i][j]: robot i in robot j's role, as the solver's matrix has it (bonus on its own).
+    cost = [
+        [
+            math.hypot(r.x_m - x_m, r.y_m - y_m) - (bonus_m if i == j else 0.0)
+            for j, (x_m, y_m) in enumerate(held_points)
+        ]
+        for i, r in enumerate(field)
+    ]
+    if all(row[j] > row[i] for i, row in enumerate(cost) for j in range(len(row)) if j != i):
+        return True  # every robot strictly best in its own role: no exchange can lower the total
+    if use_fast:
+        # Imported here, not at the top: the reference alone never loads numba.
+        from server.maps.kernels_roles import held_is_unique_optimum  # noqa: PLC0415
+
+        return bool(held_is_unique_optimum(np.array(cost, dtype=np.float64), STRICT_M))
+    return _held_is_unique_optimum(cost)
+
+
+STRICT_M = 1e-9
+"""How much better than any other assignment the held one must be to skip the solver: far above
+the solver's rounding, so the solver would return the held roles too."""
+
+
+def _held_is_unique_optimum(cost: list[list[float]]) -> bool:
+    """True when the identity (each robot in its held role) beats every other assignment of
+    ``cost`` by more than ``STRICT_M``: no cycle of robots passing their roles on lowers or ties
+    the total. Floyd-Warshall over the exchange graph (edge i to j: robot i takes j's role and
+    gives up its own, weight ``cost[i][j] - cost[i][i]``), the diagonal its shortest cycle."""
+    n = len(cost)
+    inf = math.inf
+    d = [[inf if i == j else cost[i][j] - cost[i][i] for j in range(n)] for i in range(n)]
+    for k in range(n):
+        dk = d[k]
+        for i in range(n):
+            dik = d[i][k]
+            if dik == inf:
+                continue
+            di = d[i]
+            for j in range(n):
+                through = dik + dk[j]
+                if through < di[j]:  # noqa: PLR1730 (min() is twice as slow in this hot loop)
+                    di[j] = through
+    return all(d[i][i] > STRICT_M for i in range(n))
