@@ -38,13 +38,19 @@ def require_token(
 
 
 def origin_allowed(websocket: WebSocket, extra: tuple[str, ...]) -> bool:
-    """Whether a WebSocket's Origin may connect.
+    """Whether a WebSocket's Origin may connect (``origin_ok`` on this server's own port)."""
+    server = websocket.scope.get("server")
+    own_port = server[1] if server else None
+    return origin_ok(websocket.headers.get("origin"), own_port, extra)
 
-    No Origin: not a browser (a script), allowed. A browser's Origin must be this console's own
-    page (a loopback host on the port this server listens on) or one listed in ``extra``. The
-    Host header is not trusted for this, so a DNS-rebinding page cannot pass.
+
+def origin_ok(origin: str | None, own_port: int | None, extra: tuple[str, ...]) -> bool:
+    """The Origin rule of every WebSocket the console serves (``/ws/live``, the 3D view).
+
+    No Origin: not a browser (a script), allowed. A browser's Origin must be the server's own
+    page (a loopback host on the port it listens on) or one listed in ``extra``. The Host header
+    is not trusted for this, so a DNS-rebinding page cannot pass.
     """
-    origin = websocket.headers.get("origin")
     if origin is None:
         return True
     if origin in extra:
@@ -54,8 +60,6 @@ def origin_allowed(websocket: WebSocket, extra: tuple[str, ...]) -> bool:
         port = parts.port
     except ValueError:
         return False
-    server = websocket.scope.get("server")
-    own_port = server[1] if server else None
     if parts.scheme not in ("http", "https") or parts.hostname not in LOOPBACK_HOSTS:
         return False
     default = 443 if parts.scheme == "https" else 80

@@ -1,6 +1,13 @@
 """The 3D view: viser's own server (127.0.0.1, another port) showing a working field as a height
 surface (the paper's figure-2 "ramp") with the robots and ball standing on it, and the planner's
-weights as GUI sliders that edit the console's one parameter store (changes show in both UIs).
+weights as read-only sliders.
+
+It is read-only because viser's server has no notion of a token: any process, or any page its
+Origin check lets through, could send a slider message. So nothing a viser client sends reaches
+the match; weights change only through the dashboard and ``PUT /api/params`` (token required).
+A viser client's message can still move a slider's knob (viser applies any GUI update); the next
+refresh puts every slider back to the loop's weights. Its WebSocket checks Origin like
+``/ws/live`` (``security.origin_ok``): a foreign page is closed (1008) before it is sent anything.
 
 It is a viewer of the live stream like the dashboard: it listens to the broadcaster's ticks and
 draws the field the loop inspected for it (only while a browser has the view open)."""
@@ -13,12 +20,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import viser
+from websockets.asyncio.server import ServerConnection
 
 from server.console.runtime import Console
+from server.console.security import origin_ok
 from server.console.ticks import Tick
 from server.field import FieldSpec
 from server.maps.inspect import parse_field_key, select_grid
-from server.maps.params import PARAM_GROUPS, PARAM_SPECS, Params
+from server.maps.params import PARAM_GROUPS, PARAM_SPECS
 from server.world import Role, WorldState
 
 REFRESH_S = 0.1
@@ -59,6 +68,13 @@ class ViserView:
             host="127.0.0.1", port=port, label="MAPS Console 3D", verbose=False
         )
         self.url = f"http://127.0.0.1:{self.server.get_port()}"
+        self.refused_origins = 0
+        # viser offers no hook on the handshake; its transport's connect callbacks run after it,
+        # before anything is sent (viser 1.1, pinned). Clients that came before the hook was in
+        # place are dropped so they reconnect through it.
+        self._transport = self.server._websock_server
+        self._transport.on_client_connect(self._check_origin)
+        self._transport.disconnect_all_clients()
         # No HDRI: the default environment map would be fetched from the internet.
         self.server.scene.configure_environment_map(hdri=None)
         self.server.scene.set_up_direction("+z")
@@ -69,7 +85,6 @@ class ViserView:
         self._stop = threading.Event()
         self._tick: Tick | None = None
         self._seen_seq = -1
-        self._seen_params: Params | None = None
         # Any: mypy reads viser's value setter (defined under its getter's hook) as read-only.
         self._sliders: dict[str, Any] = {}
         self._build_gui()
@@ -98,9 +113,10 @@ class ViserView:
                         max=spec.max,
                         step=spec.step,
                         initial_value=float(getattr(params, spec.name)),
-                        hint=f"{spec.help} [{spec.unit or 'no unit'}; default {spec.default:g}]",
+                        hint=f"{spec.help} [{spec.unit or 'no unit'}; default {spec.default:g}]"
+                        " (read-only here: change it on the dashboard)",
+                        disabled=True,
                     )
-                    slider.on_update(self._on_slider)
                     self._sliders[spec.name] = slider
 
     def _field_options(self) -> list[str]:
@@ -111,14 +127,18 @@ class ViserView:
             options += [f"{kind}/{i}" for i in ids]
         return options
 
-    def _on_slider(self, event: viser.GuiEvent[Any]) -> None:
-        if event.client is None:
-            return  # our own echo of a change made elsewhere
-        name = event.target.label
-        value = float(event.target.value)
-        loop = self.console.loop
-        # The slider's bounds are the schema's: a value it sends is always valid.
-        loop.call(lambda: loop.update_params({name: value}, "viser"))
+    async def _check_origin(self, client: viser.infra.WebsockClientConnection) -> None:
+        """Close a connection from a foreign page (1008) before the scene is sent to it."""
+        connection: ServerConnection | None = self._transport._live_connections.get(
+            client.client_id
+        )
+        if connection is None or connection.request is None:
+            return
+        origin = connection.request.headers.get("Origin")
+        allowed = self.console.settings.allowed_origins
+        if not origin_ok(origin, self.server.get_port(), allowed):
+            self.refused_origins += 1
+            await connection.close(1008, "origin not allowed")
 
     # --- the scene ---------------------------------------------------------------------------
 
@@ -141,12 +161,13 @@ class ViserView:
         if tick is None or tick.seq == self._seen_seq:
             return
         self._seen_seq = tick.seq
-        if tick.params is not self._seen_params:
-            self._seen_params = tick.params
-            for name, slider in self._sliders.items():
-                value = float(getattr(tick.params, name))
-                if slider.value != value:
-                    slider.value = value
+        # Every refresh, not only on a change of weights: a knob a viser client moved goes back.
+        for name, slider in self._sliders.items():
+            value = float(getattr(tick.params, name))
+            if slider.value != value:
+                slider.value = value
+            if not slider.disabled:
+                slider.disabled = True
         options = self._field_options()
         if tuple(options) != tuple(self.field_choice.options):
             self.field_choice.options = options

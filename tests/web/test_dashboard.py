@@ -229,7 +229,7 @@ def test_halt_from_the_page_stops_every_robot(
     assert errors == []
 
 
-def test_viser_slider_and_dashboard_control_stay_in_sync(
+def test_viser_shows_the_dashboard_weights_and_cannot_change_them(
     dashboard: Dashboard, open_page: Opener, artifacts: Path
 ) -> None:
     name = "base_ramp_height"
@@ -247,15 +247,17 @@ def test_viser_slider_and_dashboard_control_stay_in_sync(
         expect(thumb).to_have_attribute("aria-valuenow", "120", timeout=5_000)
         viser.wait_for_timeout(500)
         viser.screenshot(path=str(artifacts / "viser-3d.png"))
-        # viser -> dashboard (the real slider, moved with the keyboard as an operator could).
+        # viser -> nothing: the 3D view holds no token, so its slider is read-only.
         thumb.focus()
         for _ in range(3):
             thumb.press("ArrowRight")
-        expect(thumb).to_have_attribute("aria-valuenow", "123")
-        expect(number).to_have_value("123", timeout=5_000)
+        viser.wait_for_timeout(500)
+        expect(thumb).to_have_attribute("aria-valuenow", "120")
+        expect(number).to_have_value("120")
         values = {p["name"]: p["value"] for p in dashboard.http.get("/api/params").json()["params"]}
-        assert values[name] == 123.0
-        expect(page.get_by_test_id("change-log-entry").first).to_contain_text("viser")
+        assert values[name] == 120.0
+        log = dashboard.http.get("/api/params/log").json()
+        assert "viser" not in str(log)
     finally:
         dashboard.http.post("/api/params/reset")
     assert errors == []
