@@ -13,7 +13,8 @@ from __future__ import annotations
 import re
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, create_model
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from server.console.settings import Opponents
 from server.console.ticks import RunState, VisionHealth
@@ -166,6 +167,39 @@ class ParamsOut(BaseModel):
     params: list[ParamSpecOut]
 
 
+UNKNOWN_NAMES_SHOWN = 5
+"""Unknown parameter names a 422 lists; the rest are only counted."""
+_PARAM_NAMES = frozenset(spec.name for spec in PARAM_SPECS)
+
+
+class _KnownNamesOnly(BaseModel):
+    """Refuses unknown names in one pass before any field is validated: pydantic's own
+    ``extra="forbid"`` builds one error per unknown name, and a 1 MiB body holds 90,000 of them
+    (seconds on the event loop to build and send the list). The first few are named, with the
+    count, in pydantic's own error form (so the 422's first line still starts with the name)."""
+
+    model_config = _STRICT
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_names(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        unknown = [name for name in data if name not in _PARAM_NAMES]
+        if not unknown:
+            return data
+        why = PydanticCustomError(
+            "extra_forbidden",
+            "unknown parameter ({count} unknown in all)",
+            {"count": len(unknown)},
+        )
+        first = [
+            InitErrorDetails(type=why, loc=(str(name)[:60],), input=None)
+            for name in unknown[:UNKNOWN_NAMES_SHOWN]
+        ]
+        raise ValidationError.from_exception_data("ParamsUpdate", first)
+
+
 def _params_update_model() -> type[BaseModel]:
     fields: dict[str, Any] = {
         spec.name: (
@@ -182,7 +216,7 @@ def _params_update_model() -> type[BaseModel]:
     }
     model: type[BaseModel] = create_model(
         "ParamsUpdate",
-        __config__=_STRICT,
+        __base__=_KnownNamesOnly,
         __doc__="A partial update {name: value}; all or nothing, applied on the next tick.",
         **fields,
     )

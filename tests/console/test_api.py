@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 
 import pytest
@@ -108,6 +109,24 @@ def test_a_bad_update_is_refused_naming_the_field_and_changes_nothing(
     assert response.status_code == 422
     assert response.json()["message"].startswith(field)
     time.sleep(0.04)  # two ticks: a wrongly applied change would show by now
+    assert _values(client) == before
+
+
+def test_a_megabyte_of_unknown_names_gets_a_short_422_naming_the_first_and_the_count(
+    client: TestClient, auth: dict[str, str]
+) -> None:
+    before = _values(client)
+    names = [f"no_such_weight_{i:06d}" for i in range(90_000)]
+    body = json.dumps(dict.fromkeys(names, 1.0))
+    assert len(body) > 1_000_000
+    response = client.put(
+        "/api/params", content=body, headers={**auth, "Content-Type": "application/json"}
+    )
+    assert response.status_code == 422
+    assert len(response.content) < 2048  # five names and the count, not 90,000 errors
+    reply = response.json()
+    assert reply["message"] == f"{names[0]}: unknown parameter (90000 unknown in all)"
+    assert [entry["loc"] for entry in reply["detail"]] == [["body", n] for n in names[:5]]
     assert _values(client) == before
 
 
