@@ -17,6 +17,7 @@ from server.console.stream import Client
 
 router = APIRouter()
 MAX_CLIENT_MESSAGE_BYTES = 4096
+BINARY_REFUSED = "binary messages are not read: send a JSON text message (subscribe)"
 
 
 @router.websocket("/ws/live")
@@ -62,8 +63,15 @@ async def _read(
     """Subscriptions from the client; anything else gets an error message, never a crash."""
     try:
         while True:
-            text = await websocket.receive_text()
-            reply = _handle(console, client, text)
+            message = await websocket.receive()
+            if message["type"] == "websocket.disconnect":
+                break
+            text = message.get("text")
+            if text is None:
+                # A binary message: answered, not read (receive_text would end the connection).
+                reply: Subscribed | StreamError = StreamError(message=BINARY_REFUSED)
+            else:
+                reply = _handle(console, client, text)
             # json.dumps, as before the models: the same text on the wire.
             await websocket.send_text(json.dumps(reply.model_dump(mode="json")))
     except (WebSocketDisconnect, RuntimeError, KeyError, OSError):
