@@ -51,8 +51,8 @@ class _Wanting:
     def publish(self, tick: Tick) -> None:
         return None
 
-    def wants_fields(self) -> bool:
-        return True
+    def wanted_fields(self) -> bool:
+        return True  # every working field
 
 
 def _recorded_frames(n: int) -> tuple[SimSource, list[tuple[int, np.ndarray]], list[Tick]]:

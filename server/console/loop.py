@@ -210,7 +210,7 @@ class MatchLoop(MatchControl):
         try:
             if not self.coordination:
                 return control_arm_plan(world), None
-            inspect = self.publisher is not None and self.publisher.wants_fields()
+            inspect = self.publisher.wanted_fields() if self.publisher is not None else False
             plan = self.planner.step(world, inspect=inspect)
             return plan, self.planner.last_fields
         except Exception as error:  # a planner fault halts the robots, not the console

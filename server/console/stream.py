@@ -17,8 +17,14 @@ from dataclasses import dataclass
 from server.console.ticks import Tick
 from server.console.wire import Encoded, encode_tick
 from server.maps.inspect import FieldKeyError, parse_field_key
+from server.maps.planner import FieldId
 
 MAX_SUBSCRIPTIONS = 8
+"""Field keys one client may hold."""
+MAX_WORKING_FIELDS = 4
+"""Distinct working fields (``kick_to``, ``attack_goto/3``, ...) inspected for all viewers
+together: each costs the loop one reference computation a tick (tens of microseconds), so the
+total is bounded, not the count of viewers. A key of a field already inspected costs nothing."""
 
 
 class Client:
@@ -49,6 +55,7 @@ class Broadcaster:
         self.latest: Encoded | None = None
         self.clients: set[Client] = set()
         self._keys: frozenset[str] = frozenset()
+        self._field_ids: frozenset[FieldId] = frozenset()
         self._listeners: list[Listener] = []
         self._aio: asyncio.AbstractEventLoop | None = None
         self._lock = threading.Lock()
@@ -69,6 +76,10 @@ class Broadcaster:
 
     def wants_fields(self) -> bool:
         return bool(self._keys)
+
+    def wanted_fields(self) -> frozenset[FieldId]:
+        """The working fields some viewer looks at: the only ones the planner inspects."""
+        return self._field_ids
 
     def lag(self) -> tuple[int, int]:
         """(clients, clients more than 2 frames behind the newest); call in the event loop."""
@@ -96,15 +107,33 @@ class Broadcaster:
         """Replace a client's subscriptions; returns (accepted keys, {rejected key: why})."""
         accepted: list[str] = []
         rejected: dict[str, str] = {}
+        # The working fields the others hold: this client may share them, or add new ones up to
+        # the total.
+        others = [c.keys for c in self.clients if c is not client]
+        held = {
+            parse_field_key(k).field_id
+            for keys_held in (*others, *(listener.keys for listener in self._listeners))
+            for k in keys_held
+        }
         for raw in keys[:64]:  # a bound on the work one message can ask for
             try:
-                key = str(parse_field_key(raw))
+                parsed = parse_field_key(raw)
             except FieldKeyError as error:
                 rejected[str(raw)[:60]] = str(error)
                 continue
+            key = str(parsed)
+            if key in accepted:
+                continue
             if len(accepted) >= MAX_SUBSCRIPTIONS:
                 rejected[key] = f"at most {MAX_SUBSCRIPTIONS} fields per client"
-            elif key not in accepted:
+            elif parsed.field_id not in held and len(held) >= MAX_WORKING_FIELDS:
+                rejected[key] = (
+                    f"the console inspects at most {MAX_WORKING_FIELDS} working fields at once "
+                    f"for all viewers ({', '.join(sorted(_name(f) for f in held))}); ask for one "
+                    "of those or try later"
+                )
+            else:
+                held.add(parsed.field_id)
                 accepted.append(key)
         client.keys = tuple(accepted)
         self._refresh_keys()
@@ -115,6 +144,7 @@ class Broadcaster:
             keys = {k for c in self.clients for k in c.keys}
             keys.update(k for listener in self._listeners for k in listener.keys)
             self._keys = frozenset(keys)
+            self._field_ids = frozenset(parse_field_key(k).field_id for k in keys)
 
     def listen(self, on_tick: Callable[[Tick], None]) -> Listener:
         """An in-process viewer (the 3D view): ``on_tick`` gets every tick in the loop's thread,
@@ -126,6 +156,11 @@ class Broadcaster:
     def unlisten(self, listener: Listener) -> None:
         self._listeners = [item for item in self._listeners if item is not listener]
         self._refresh_keys()
+
+
+def _name(field_id: FieldId) -> str:
+    kind, robot = field_id
+    return kind if robot is None else f"{kind}/{robot}"
 
 
 @dataclass

@@ -9,7 +9,7 @@ from typing import Any, Protocol
 
 from server.console.timings import StageStats
 from server.maps.params import Params
-from server.maps.planner import Inspection
+from server.maps.planner import Inspection, Wanted
 from server.radio.stats import RadioStats
 from server.world import Plan, WorldState
 
@@ -110,7 +110,7 @@ class Tick:
 
 class Publisher(Protocol):
     def publish(self, tick: Tick) -> None: ...
-    def wants_fields(self) -> bool: ...
+    def wanted_fields(self) -> Wanted: ...
 
 
 class TickRecorder(Protocol):

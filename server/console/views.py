@@ -13,6 +13,7 @@ from server.maps.inspect import FIELD_KINDS, KEY_FORMAT, PER_ROBOT
 from server.maps.params import params_schema
 from server.maps.planner import inspect_fields
 from server.snapshot import FIELD_KEYS, plan_to_dict, world_to_dict
+from server.world import Role
 
 
 def sim_state(sim: SimStatus | None) -> schemas.SimState | None:
@@ -107,7 +108,11 @@ def _element_names(tick: Tick | None) -> dict[str, list[str]]:
     """Each working field's element names, as the planner builds them for the latest world."""
     if tick is None or tick.world.ball is None or not tick.world.home:
         return {}
-    fields = inspect_fields(tick.world, tick.params)
+    first = next((r.id for r in tick.world.home if r.role is not Role.GOALIE), None)
+    kinds = {("action_selection", None), ("kick_to", None)}
+    fields = inspect_fields(
+        tick.world, tick.params, kinds | {("attack_goto", first), ("defend_goto", first)}
+    )
     out: dict[str, list[str]] = {}
     for kind, found in (
         ("action_selection", fields.action_selection),

@@ -36,6 +36,11 @@ class FieldKey:
     robot: int | None = None
     element: str | None = None
 
+    @property
+    def field_id(self) -> tuple[str, int | None]:
+        """The working field this key reads (its elements come with it, at no extra cost)."""
+        return (self.kind, self.robot)
+
     def __str__(self) -> str:
         text = self.kind if self.robot is None else f"{self.kind}/{self.robot}"
         return text if self.element is None else f"{text}:{self.element}"

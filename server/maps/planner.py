@@ -10,6 +10,7 @@ memory between frames (ball-control mode and kicker, for hysteresis) goes in and
 from __future__ import annotations
 
 import time
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -50,6 +51,12 @@ class PlannerMemory(NamedTuple):
 
 _NO_MEMORY = PlannerMemory()
 
+FieldId = tuple[str, int | None]
+"""One working field: its kind and, for the per-robot kinds, the robot (``("kick_to", None)``,
+``("attack_goto", 3)``); each costs one reference computation, elements included."""
+Wanted = bool | Collection[FieldId]
+"""Which working fields a plan should also inspect: all (True), none (False) or those named."""
+
 
 @dataclass(frozen=True, slots=True)
 class Inspection:
@@ -73,12 +80,13 @@ def plan_step(
     memory: PlannerMemory | None = None,
     *,
     use_fast: bool = True,
-    inspect: bool = False,
+    inspect: Wanted = False,
 ) -> PlanResult:
     """One pass of Algorithm 1 over a world snapshot.
 
     ``use_fast`` picks the numba kernels (proven equal to the numpy reference); ``inspect`` also
-    returns every working field with its elements, which the hot path otherwise skips.
+    returns the working fields it names (every one for True) with their elements, which the hot path
+    otherwise skips.
     """
     start_ns = time.perf_counter_ns()
     memory = memory or _NO_MEMORY
@@ -88,7 +96,7 @@ def plan_step(
             world, world.ball, params, memory.mode, memory.kicker
         )
         plan = Plan(mode, kicker, robots, (time.perf_counter_ns() - start_ns) / 1000.0)
-        fields = inspect_fields(world, params) if inspect else None
+        fields = inspect_fields(world, params, inspect) if inspect else None
         return PlanResult(plan, PlannerMemory(mode, kicker), fields)
     spec = world.field
     goalie: HomeRobot | None = None
@@ -120,7 +128,7 @@ def plan_step(
         else:
             plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, *goto_targets[robot.id])
     plan = _finish(world, plans, mode, kicker, start_ns)
-    fields = inspect_fields(world, params) if inspect else None
+    fields = inspect_fields(world, params, inspect) if inspect else None
     return PlanResult(plan, PlannerMemory(mode, kicker), fields)
 
 
@@ -164,18 +172,35 @@ def _reference_targets(
     return kick_target, targets
 
 
-def inspect_fields(world: WorldState, params: Params) -> Inspection:
-    """All four working fields for every field robot (attack and defence both), by the
-    reference, with the contribution of every element."""
-    if world.ball is None:
+def inspect_fields(world: WorldState, params: Params, wanted: Wanted = True) -> Inspection:
+    """The working fields ``wanted`` names (True: all four for every field robot, attack and
+    defence both), by the reference, with the contribution of every element.
+
+    Each field costs tens of microseconds, so only the ones someone looks at are computed: one
+    viewer of ``kick_to`` must not pay for the ten per-robot fields."""
+    if world.ball is None or not wanted:
         return Inspection(None, None)
     ball = (world.ball.x_m, world.ball.y_m)
     field_robots = [robot for robot in world.home if robot.role is not Role.GOALIE]
+
+    def asked(kind: str, robot: int | None = None) -> bool:
+        return wanted is True or (not isinstance(wanted, bool) and (kind, robot) in wanted)
+
     return Inspection(
-        action_selection=action_selection_field(world.field, ball),
-        kick_to=kick_to_field(world, ball, params),
-        attack_goto={r.id: attack_goto_field(world, ball, r, params) for r in field_robots},
-        defend_goto={r.id: defend_goto_field(world, r, params) for r in field_robots},
+        action_selection=(
+            action_selection_field(world.field, ball) if asked("action_selection") else None
+        ),
+        kick_to=kick_to_field(world, ball, params) if asked("kick_to") else None,
+        attack_goto={
+            r.id: attack_goto_field(world, ball, r, params)
+            for r in field_robots
+            if asked("attack_goto", r.id)
+        },
+        defend_goto={
+            r.id: defend_goto_field(world, r, params)
+            for r in field_robots
+            if asked("defend_goto", r.id)
+        },
     )
 
 
@@ -201,7 +226,7 @@ class Planner:
         self.memory = PlannerMemory()
         self.last_fields: Inspection | None = None
 
-    def step(self, world: WorldState, *, inspect: bool = False) -> Plan:
+    def step(self, world: WorldState, *, inspect: Wanted = False) -> Plan:
         result = plan_step(world, self.params, self.memory, use_fast=self.use_fast, inspect=inspect)
         self.memory = result.memory
         self.last_fields = result.fields

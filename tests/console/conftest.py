@@ -45,8 +45,8 @@ class _Wanting:
     def publish(self, tick: Tick) -> None:
         return None
 
-    def wants_fields(self) -> bool:
-        return True
+    def wanted_fields(self) -> bool:
+        return True  # every working field
 
 
 @pytest.fixture(scope="module")

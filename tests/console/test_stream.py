@@ -31,9 +31,11 @@ def test_a_client_that_does_not_read_gets_only_the_newest_frame(ticks: list[Tick
 def test_subscriptions_are_bounded_and_checked(ticks: list[Tick]) -> None:
     hub = Broadcaster()
     client = hub.join()
-    keys: list[object] = [f"attack_goto/{i}" for i in range(12)] + ["nope", "kick_to"]
+    # Twelve elements of one working field: one inspection, but only 8 keys per client.
+    keys: list[object] = [f"attack_goto/1:e{i}" for i in range(12)] + ["nope", "kick_to"]
     accepted, rejected = hub.subscribe(client, keys)
-    assert len(accepted) == 8 and "nope" in rejected and "attack_goto/9" in rejected
+    assert len(accepted) == 8 and "nope" in rejected and "attack_goto/1:e9" in rejected
+    assert hub.wanted_fields() == {("attack_goto", 1)}
     assert hub.wants_fields()
     hub.leave(client)
     assert not hub.wants_fields()

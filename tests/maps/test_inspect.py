@@ -42,3 +42,16 @@ def test_a_key_selects_its_field_element_or_nothing() -> None:
     robot = next(iter(fields.attack_goto))
     assert select_grid(fields, FieldKey("attack_goto", robot)) is fields.attack_goto[robot].total
     assert select_grid(fields, FieldKey("attack_goto", 99)) is None
+
+
+def test_only_the_fields_asked_for_are_computed_and_they_equal_the_full_inspection() -> None:
+    here = world((0.5, 0.1), team((-0.6, 0.3), (0.2, -0.4), (0.8, 0.2)))
+    every = inspect_fields(here, DEFAULT_PARAMS)
+    robot = next(iter(every.attack_goto))
+    asked = inspect_fields(here, DEFAULT_PARAMS, {parse_field_key(f"attack_goto/{robot}").field_id})
+    assert asked.kick_to is None and asked.action_selection is None and asked.defend_goto == {}
+    assert list(asked.attack_goto) == [robot]
+    assert (asked.attack_goto[robot].total == every.attack_goto[robot].total).all()
+    assert inspect_fields(here, DEFAULT_PARAMS, frozenset()) == inspect_fields(
+        here, DEFAULT_PARAMS, False
+    )

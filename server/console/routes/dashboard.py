@@ -51,7 +51,7 @@ def fields(console: ConsoleDep, key: Annotated[str, Query(max_length=80)]) -> sc
     if tick is None:
         raise HTTPException(status.HTTP_503_SERVICE_UNAVAILABLE, "no tick yet; try again")
     # The reference on the tick's own world and parameters: the fields the stream showed.
-    found = select_field(inspect_fields(tick.world, tick.params), parsed)
+    found = select_field(inspect_fields(tick.world, tick.params, {parsed.field_id}), parsed)
     if found is None:
         raise HTTPException(status.HTTP_404_NOT_FOUND, f"{key}: no such field this tick")
     elements = {name: grid.round(4).tolist() for name, grid in found.elements}
