@@ -25,12 +25,14 @@ from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
 from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import Tick
+from server.console.timings import StageTimings
 from server.console.wire import encode_tick
 from server.maps.inspect import parse_field_key, select_grid
 from server.maps.planner import Planner
 from server.radio.frame import encode, frame_from_plan
 from server.snapshot import plan_to_dict, world_to_dict
 from server.vision.pipeline import VisionPipeline
+from server.world import Role
 
 FIELD_KEY = "attack_goto/2"
 _CLIENTS_SCRIPT = """
@@ -44,6 +46,27 @@ async def one(url, seconds):
 async def main(url, n, seconds):
     await asyncio.gather(*(one(url, seconds) for _ in range(n)))
 asyncio.run(main(sys.argv[1], int(sys.argv[2]), float(sys.argv[3])))
+"""
+
+
+_SUBSCRIBERS_SCRIPT = """
+import asyncio, json, sys, time
+import websockets
+async def one(url, keys, seconds, ready):
+    async with websockets.connect(url) as ws:
+        await ws.recv()  # the hello
+        await ws.send(json.dumps({"type": "subscribe", "fields": keys}))
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            message = await ws.recv()
+            if isinstance(message, str) and '"subscribed"' in message:
+                ready.append(len(json.loads(message)["fields"]))
+                if len(ready) == int(sys.argv[2]):
+                    print(sum(ready), flush=True)
+async def main(url, n, keys, seconds):
+    ready = []
+    await asyncio.gather(*(one(url, keys, seconds, ready) for _ in range(n)))
+asyncio.run(main(sys.argv[1], int(sys.argv[2]), json.loads(sys.argv[3]), float(sys.argv[4])))
 """
 
 
@@ -132,6 +155,52 @@ def _loop_rate(seconds: float, clients: int) -> float:
         sock.close()
 
 
+def _plan_p50_with_subscribers(seconds: float, viewers: int) -> tuple[float, int]:
+    """The plan stage's p50 (us) on a real server while ``viewers`` viewers, in another process,
+    each hold 8 field subscriptions (every kind, every robot); and how many the stream took."""
+    app = create_app(ConsoleSettings(token="bench-token-0123", record=None, viser_port=-1))
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]})
+    thread.start()
+    try:
+        while not server.started:
+            time.sleep(0.02)
+        time.sleep(1.0)  # warm up: JIT, first frames
+        loop: MatchLoop = app.state.console.loop
+        latest = loop.latest
+        assert latest is not None
+        ids = [r.id for r in latest.world.home if r.role is not Role.GOALIE][:3]
+        keys = ["kick_to", "action_selection"]
+        keys += [f"{kind}/{i}" for kind in ("attack_goto", "defend_goto") for i in ids]
+        keys = keys[:8]
+        process = None
+        taken = 0
+        if viewers:
+            url = f"ws://127.0.0.1:{port}/ws/live"
+            argv = [url, str(viewers), json.dumps(keys), str(seconds + 3)]
+            process = subprocess.Popen(
+                [sys.executable, "-c", _SUBSCRIBERS_SCRIPT, *argv],
+                stdout=subprocess.PIPE,
+                text=True,
+            )
+            assert process.stdout is not None
+            taken = int(process.stdout.readline() or 0)  # every viewer's subscription answered
+            time.sleep(0.5)
+        loop.timings = StageTimings()  # a fresh window: only ticks with the viewers in it
+        time.sleep(seconds)
+        p50_us = loop.timings.stats()["plan"].p50_us
+        if process is not None:
+            process.wait(30)
+        return p50_us, taken
+    finally:
+        server.should_exit = True
+        thread.join(10)
+        sock.close()
+
+
 def cases(quick: bool) -> list[Case]:
     min_time_s = 0.05 if quick else 0.3
     sim, frames, ticks = _recorded_frames(60 if quick else 240)
@@ -159,6 +228,8 @@ def cases(quick: bool) -> list[Case]:
     seconds = 1.5 if quick else 4.0
     alone_hz = _loop_rate(seconds, 0)
     ten_hz = _loop_rate(seconds, 10)
+    plan_alone_us, _ = _plan_p50_with_subscribers(seconds, 0)
+    plan_viewed_us, taken = _plan_p50_with_subscribers(seconds, 3)
     alone_period_us = 1e6 / alone_hz if alone_hz else 0.0
     ten_period_us = 1e6 / ten_hz if ten_hz else 0.0
     return [
@@ -185,5 +256,12 @@ def cases(quick: bool) -> list[Case]:
             alone_period_us,
             target_us=round(alone_period_us * 1.05, 1),
             extra={"rate_hz_10_clients": round(ten_hz, 2), "rate_hz_alone": round(alone_hz, 2)},
+        ),
+        Case(
+            "loop plan stage p50 with 3 viewers asking 8 fields each",
+            plan_viewed_us,
+            "loop plan stage p50 with no viewers",
+            plan_alone_us,
+            extra={"subscriptions_taken": taken, "subscriptions_asked": 24},
         ),
     ]

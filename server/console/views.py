@@ -111,7 +111,7 @@ def _element_names(tick: Tick | None) -> dict[str, list[str]]:
     first = next((r.id for r in tick.world.home if r.role is not Role.GOALIE), None)
     kinds = {("action_selection", None), ("kick_to", None)}
     fields = inspect_fields(
-        tick.world, tick.params, kinds | {("attack_goto", first), ("defend_goto", first)}
+        tick.world, tick.params, wanted=kinds | {("attack_goto", first), ("defend_goto", first)}
     )
     out: dict[str, list[str]] = {}
     for kind, found in (
