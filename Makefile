@@ -11,7 +11,7 @@ WEB := web
 WEB_STAMP := $(WEB)/node_modules/.installed
 CHROMIUM ?= /usr/bin/chromium
 
-.PHONY: run test types lint typecheck pytest browser bench experiment clean
+.PHONY: run test test-faults types lint typecheck pytest browser bench experiment clean
 
 $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,11 @@ test: $(STAMP) $(WEB_STAMP) browser types lint typecheck pytest
 ## The dashboard's TypeScript types (web/src/wire.gen.ts), generated from server/console/schemas.py
 types: $(STAMP) $(WEB_STAMP)
 	$(PY) -m server.console.typegen
+
+## The whole fault battery at full counts; prints one table (docs/reliability.md)
+test-faults: $(STAMP) $(WEB_STAMP)
+	cd $(WEB) && npm run --silent build
+	MAPS_FAULTS=full $(VENV)/bin/pytest -m faults -p no:cacheprovider $(ARGS)
 
 # The browser tests drive Debian's Chromium (Playwright never downloads a browser of its own).
 browser:

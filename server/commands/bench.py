@@ -1,5 +1,5 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,all}``: the benchmarks (server/benchmarks/),
-installed with the package so the command works wherever it is installed."""
+"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,all}``: the benchmarks
+(server/benchmarks/), installed with the package so the command works wherever it is installed."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ BENCHMARKS: dict[str, str] = {
     "stream": "server.benchmarks.stream",
     "sim": "server.benchmarks.sim",
     "radio": "server.benchmarks.radio",
+    "shutdown": "server.benchmarks.shutdown",
 }
 
 

@@ -35,6 +35,8 @@ FieldKind = Literal[FIELD_KINDS]  # type: ignore[valid-type]
 class Health(BaseModel):
     status: Literal["ok", "degraded"]
     """``degraded``: vision is stale, the radio link is down or the loop has stopped."""
+    reasons: list[str] = []
+    """Why it is degraded, one line each (``radio: write to ... timed out: ...``)."""
     version: str
     source: str
     radio: str

@@ -347,6 +347,7 @@ export interface Event {
  */
 export interface Health {
   status: "ok" | "degraded";
+  reasons?: string[];
   version: string;
   source: string;
   radio: string;
@@ -807,6 +808,8 @@ export interface RadioStats {
   bad_plans: number;
   reconnects: number;
   last_error: string | null;
+  stalled?: boolean;
+  write_timeouts?: number;
 }
 /**
  * Server to client (text): a message the server could not take; the stream goes on.
