@@ -8,7 +8,10 @@ import time
 import pytest
 from fastapi.testclient import TestClient
 
+from server.console.app import create_app
+from server.console.settings import ConsoleSettings
 from server.maps.params import PARAM_SPECS
+from tests.console.servers import TOKEN
 
 CHANGING_ROUTES = [
     ("PUT", "/api/params", {"base_ramp_height": 41}),
@@ -114,22 +117,27 @@ def test_a_bad_update_is_refused_naming_the_field_and_changes_nothing(
     assert _values(client) == before
 
 
-def test_a_megabyte_of_unknown_names_gets_a_short_422_naming_the_first_and_the_count(
-    client: TestClient, auth: dict[str, str]
+@pytest.mark.parametrize("names", [2_000, 90_000])
+def test_a_body_of_unknown_names_gets_a_short_422_naming_the_first_and_the_count(
+    names: int,
 ) -> None:
-    before = _values(client)
-    names = [f"no_such_weight_{i:06d}" for i in range(90_000)]
-    body = json.dumps(dict.fromkeys(names, 1.0))
-    assert len(body) > 1_000_000
-    response = client.put(
-        "/api/params", content=body, headers={**auth, "Content-Type": "application/json"}
+    """Within the default body limit (2,000 names), and the 1 MiB of 90,000 names the probe sent
+    with the limit raised to 2 MiB."""
+    unknown = [f"no_such_weight_{i:06d}" for i in range(names)]
+    body = json.dumps(dict.fromkeys(unknown, 1.0))
+    settings = ConsoleSettings(
+        token=TOKEN, record=None, viser_port=-1, max_body_bytes=max(64 * 1024, 2 * len(body))
     )
-    assert response.status_code == 422
-    assert len(response.content) < 2048  # five names and the count, not 90,000 errors
-    reply = response.json()
-    assert reply["message"] == f"{names[0]}: unknown parameter (90000 unknown in all)"
-    assert [entry["loc"] for entry in reply["detail"]] == [["body", n] for n in names[:5]]
-    assert _values(client) == before
+    auth = {"Authorization": f"Bearer {TOKEN}", "Content-Type": "application/json"}
+    with TestClient(create_app(settings), base_url="http://127.0.0.1") as client:
+        before = _values(client)
+        response = client.put("/api/params", content=body, headers=auth)
+        assert response.status_code == 422
+        assert len(response.content) < 2048  # five names and the count, not one error per name
+        reply = response.json()
+        assert reply["message"] == f"{unknown[0]}: unknown parameter ({names} unknown in all)"
+        assert [entry["loc"] for entry in reply["detail"]] == [["body", n] for n in unknown[:5]]
+        assert _values(client) == before
 
 
 def test_match_control_round_trip(client: TestClient, auth: dict[str, str]) -> None:
