@@ -7,6 +7,7 @@ snapshot dicts and the grid as a list), and the loop's own rate with no clients.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import socket
 import statistics
@@ -14,9 +15,11 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Iterator
 
 import numpy as np
 import uvicorn
+from fastapi import FastAPI
 
 from server.benchmarks.harness import Case, median_us
 from server.console.app import create_app
@@ -120,20 +123,30 @@ def _frame_to_radio_p99_us(
     return float(statistics.median(p99s)), float(statistics.median(p50s))
 
 
-def _loop_rate(seconds: float, clients: int) -> float:
-    """The live loop's rate (Hz) on a real server while ``clients`` viewers read the stream."""
+@contextlib.contextmanager
+def _served() -> Iterator[tuple[FastAPI, int]]:
+    """A real console on an ephemeral port of 127.0.0.1, warmed up (JIT, first frames)."""
     # No viser view: it would print its banner into the JSON on stdout.
     app = create_app(ConsoleSettings(token="bench-token-0123", record=None, viser_port=-1))
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
     server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
     thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]})
     thread.start()
     try:
         while not server.started:
             time.sleep(0.02)
-        time.sleep(1.0)  # warm up: JIT, first frames
+        time.sleep(1.0)
+        yield app, sock.getsockname()[1]
+    finally:
+        server.should_exit = True
+        thread.join(10)
+        sock.close()
+
+
+def _loop_rate(seconds: float, clients: int) -> float:
+    """The live loop's rate (Hz) on a real server while ``clients`` viewers read the stream."""
+    with _served() as (app, port):
         viewers = None
         if clients:
             url = f"ws://127.0.0.1:{port}/ws/live"
@@ -149,38 +162,23 @@ def _loop_rate(seconds: float, clients: int) -> float:
         if viewers is not None:
             viewers.wait(30)
         return rate
-    finally:
-        server.should_exit = True
-        thread.join(10)
-        sock.close()
 
 
 def _plan_p50_with_subscribers(seconds: float, viewers: int) -> tuple[float, int]:
     """The plan stage's p50 (us) on a real server while ``viewers`` viewers, in another process,
     each hold 8 field subscriptions (every kind, every robot); and how many the stream took."""
-    app = create_app(ConsoleSettings(token="bench-token-0123", record=None, viser_port=-1))
-    sock = socket.socket()
-    sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
-    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]})
-    thread.start()
-    try:
-        while not server.started:
-            time.sleep(0.02)
-        time.sleep(1.0)  # warm up: JIT, first frames
+    with _served() as (app, port):
         loop: MatchLoop = app.state.console.loop
         latest = loop.latest
         assert latest is not None
         ids = [r.id for r in latest.world.home if r.role is not Role.GOALIE][:3]
         keys = ["kick_to", "action_selection"]
         keys += [f"{kind}/{i}" for kind in ("attack_goto", "defend_goto") for i in ids]
-        keys = keys[:8]
         process = None
         taken = 0
         if viewers:
             url = f"ws://127.0.0.1:{port}/ws/live"
-            argv = [url, str(viewers), json.dumps(keys), str(seconds + 3)]
+            argv = [url, str(viewers), json.dumps(keys[:8]), str(seconds + 3)]
             process = subprocess.Popen(
                 [sys.executable, "-c", _SUBSCRIBERS_SCRIPT, *argv],
                 stdout=subprocess.PIPE,
@@ -195,10 +193,6 @@ def _plan_p50_with_subscribers(seconds: float, viewers: int) -> tuple[float, int
         if process is not None:
             process.wait(30)
         return p50_us, taken
-    finally:
-        server.should_exit = True
-        thread.join(10)
-        sock.close()
 
 
 def cases(quick: bool) -> list[Case]:
