@@ -7,6 +7,7 @@ snapshot dicts and the grid as a list), and the loop's own rate with no clients.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import socket
 import statistics
@@ -14,9 +15,11 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Iterator
 
 import numpy as np
 import uvicorn
+from fastapi import FastAPI
 
 from server.benchmarks.harness import Case, median_us
 from server.console.app import create_app
@@ -25,12 +28,14 @@ from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
 from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import Tick
+from server.console.timings import StageTimings
 from server.console.wire import encode_tick
 from server.maps.inspect import parse_field_key, select_grid
 from server.maps.planner import Planner
 from server.radio.frame import encode, frame_from_plan
 from server.snapshot import plan_to_dict, world_to_dict
 from server.vision.pipeline import VisionPipeline
+from server.world import Role
 
 FIELD_KEY = "attack_goto/2"
 _CLIENTS_SCRIPT = """
@@ -47,12 +52,33 @@ asyncio.run(main(sys.argv[1], int(sys.argv[2]), float(sys.argv[3])))
 """
 
 
+_SUBSCRIBERS_SCRIPT = """
+import asyncio, json, sys, time
+import websockets
+async def one(url, keys, seconds, ready):
+    async with websockets.connect(url) as ws:
+        await ws.recv()  # the hello
+        await ws.send(json.dumps({"type": "subscribe", "fields": keys}))
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            message = await ws.recv()
+            if isinstance(message, str) and '"subscribed"' in message:
+                ready.append(len(json.loads(message)["fields"]))
+                if len(ready) == int(sys.argv[2]):
+                    print(sum(ready), flush=True)
+async def main(url, n, keys, seconds):
+    ready = []
+    await asyncio.gather(*(one(url, keys, seconds, ready) for _ in range(n)))
+asyncio.run(main(sys.argv[1], int(sys.argv[2]), json.loads(sys.argv[3]), float(sys.argv[4])))
+"""
+
+
 class _Wanting:
     def publish(self, tick: Tick) -> None:
         return None
 
-    def wants_fields(self) -> bool:
-        return True
+    def wanted_fields(self) -> bool:
+        return True  # every working field
 
 
 def _recorded_frames(n: int) -> tuple[SimSource, list[tuple[int, np.ndarray]], list[Tick]]:
@@ -97,20 +123,30 @@ def _frame_to_radio_p99_us(
     return float(statistics.median(p99s)), float(statistics.median(p50s))
 
 
-def _loop_rate(seconds: float, clients: int) -> float:
-    """The live loop's rate (Hz) on a real server while ``clients`` viewers read the stream."""
+@contextlib.contextmanager
+def _served() -> Iterator[tuple[FastAPI, int]]:
+    """A real console on an ephemeral port of 127.0.0.1, warmed up (JIT, first frames)."""
     # No viser view: it would print its banner into the JSON on stdout.
     app = create_app(ConsoleSettings(token="bench-token-0123", record=None, viser_port=-1))
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
     server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
     thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]})
     thread.start()
     try:
         while not server.started:
             time.sleep(0.02)
-        time.sleep(1.0)  # warm up: JIT, first frames
+        time.sleep(1.0)
+        yield app, sock.getsockname()[1]
+    finally:
+        server.should_exit = True
+        thread.join(10)
+        sock.close()
+
+
+def _loop_rate(seconds: float, clients: int) -> float:
+    """The live loop's rate (Hz) on a real server while ``clients`` viewers read the stream."""
+    with _served() as (app, port):
         viewers = None
         if clients:
             url = f"ws://127.0.0.1:{port}/ws/live"
@@ -126,10 +162,37 @@ def _loop_rate(seconds: float, clients: int) -> float:
         if viewers is not None:
             viewers.wait(30)
         return rate
-    finally:
-        server.should_exit = True
-        thread.join(10)
-        sock.close()
+
+
+def _plan_p50_with_subscribers(seconds: float, viewers: int) -> tuple[float, int]:
+    """The plan stage's p50 (us) on a real server while ``viewers`` viewers, in another process,
+    each hold 8 field subscriptions (every kind, every robot); and how many the stream took."""
+    with _served() as (app, port):
+        loop: MatchLoop = app.state.console.loop
+        latest = loop.latest
+        assert latest is not None
+        ids = [r.id for r in latest.world.home if r.role is not Role.GOALIE][:3]
+        keys = ["kick_to", "action_selection"]
+        keys += [f"{kind}/{i}" for kind in ("attack_goto", "defend_goto") for i in ids]
+        process = None
+        taken = 0
+        if viewers:
+            url = f"ws://127.0.0.1:{port}/ws/live"
+            argv = [url, str(viewers), json.dumps(keys[:8]), str(seconds + 3)]
+            process = subprocess.Popen(
+                [sys.executable, "-c", _SUBSCRIBERS_SCRIPT, *argv],
+                stdout=subprocess.PIPE,
+                text=True,
+            )
+            assert process.stdout is not None
+            taken = int(process.stdout.readline() or 0)  # every viewer's subscription answered
+            time.sleep(0.5)
+        loop.timings = StageTimings()  # a fresh window: only ticks with the viewers in it
+        time.sleep(seconds)
+        p50_us = loop.timings.stats()["plan"].p50_us
+        if process is not None:
+            process.wait(30)
+        return p50_us, taken
 
 
 def cases(quick: bool) -> list[Case]:
@@ -159,6 +222,8 @@ def cases(quick: bool) -> list[Case]:
     seconds = 1.5 if quick else 4.0
     alone_hz = _loop_rate(seconds, 0)
     ten_hz = _loop_rate(seconds, 10)
+    plan_alone_us, _ = _plan_p50_with_subscribers(seconds, 0)
+    plan_viewed_us, taken = _plan_p50_with_subscribers(seconds, 3)
     alone_period_us = 1e6 / alone_hz if alone_hz else 0.0
     ten_period_us = 1e6 / ten_hz if ten_hz else 0.0
     return [
@@ -185,5 +250,12 @@ def cases(quick: bool) -> list[Case]:
             alone_period_us,
             target_us=round(alone_period_us * 1.05, 1),
             extra={"rate_hz_10_clients": round(ten_hz, 2), "rate_hz_alone": round(alone_hz, 2)},
+        ),
+        Case(
+            "loop plan stage p50 with 3 viewers asking 8 fields each",
+            plan_viewed_us,
+            "loop plan stage p50 with no viewers",
+            plan_alone_us,
+            extra={"subscriptions_taken": taken, "subscriptions_asked": 24},
         ),
     ]

@@ -32,8 +32,8 @@ class Published:
     def publish(self, tick: Tick) -> None:
         self.ticks.append(tick)
 
-    def wants_fields(self) -> bool:
-        return True
+    def wanted_fields(self) -> bool:
+        return True  # every working field, as a viewer of each would have them
 
 
 @dataclass(frozen=True)
