@@ -27,6 +27,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("vision", "the vision pipeline on recorded frames; prints detections per frame"),
     ("serve", "the live console: match loop, API and dashboard (default: the simulator)"),
     ("recordings", "the match recordings on disk: list, info, recover"),
+    ("tune", "weight search by simulated sessions, on a local pool or Ray"),
 )
 
 

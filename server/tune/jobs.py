@@ -1,0 +1,69 @@
+"""What a worker runs: one job, a parameter set played over fixed seeds against each opposition.
+
+A job is a plain picklable value and ``run_job`` a module-level function, so the local pool and
+Ray run the very same code; a job's sessions depend only on the job (seeded sessions), so a
+trial repeats exactly wherever it runs.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import Any
+
+from server.maps.params import DEFAULT_PARAMS
+from server.sim.session import SessionConfig, run_session
+
+
+@dataclass(frozen=True, slots=True)
+class Job:
+    key: str
+    """``trial-N``, ``defaults``, ``holdout-N`` or ``holdout-defaults``: unique in a run."""
+    params: dict[str, float]
+    """Overrides on the planner's defaults."""
+    opponents: tuple[str, ...]
+    seeds: tuple[int, ...]
+    minutes: float
+    session_options: dict[str, Any] = field(default_factory=dict)
+    """Further SessionConfig fields passed through unchanged (a robot profile, say)."""
+
+    @property
+    def sessions(self) -> int:
+        return len(self.opponents) * len(self.seeds)
+
+    @property
+    def simulated_minutes(self) -> float:
+        return self.sessions * self.minutes
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """Play every session of ``job``; ``{"sessions": [...]}`` or, if it raised, ``{"error"}``.
+
+    The job's own exceptions come back as a value, so a bad parameter set fails its trial and
+    nothing else; only a dead worker is left for the backend to see.
+    """
+    start = time.perf_counter()
+    try:
+        params = DEFAULT_PARAMS.updated(job.params)
+        sessions = []
+        for opponents in job.opponents:
+            for seed in job.seeds:
+                config = SessionConfig(
+                    opponents=opponents,
+                    minutes=job.minutes,
+                    seed=seed,
+                    params=params,
+                    **job.session_options,
+                )
+                sessions.append({"opponents": opponents, **run_session(config)})
+    except Exception as error:
+        last = traceback.extract_tb(error.__traceback__)[-1]
+        where = f"{os.path.basename(last.filename)}:{last.lineno}"
+        return {"error": f"{type(error).__name__}: {error} ({where})", "pid": os.getpid()}
+    return {
+        "sessions": sessions,
+        "elapsed_s": round(time.perf_counter() - start, 3),
+        "pid": os.getpid(),
+    }

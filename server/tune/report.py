@@ -1,0 +1,131 @@
+"""A tune for people: the table of trials and held-out scores, and the PNG plot of the search."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from server.tune.space import Dimension
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.3f}" if abs(value) < 1000 else f"{value:.0f}"
+    return str(value)
+
+
+def _table(header: list[str], rows: list[list[str]]) -> list[str]:
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    return [
+        "  ".join(cell.rjust(w) for cell, w in zip(row, widths, strict=True))
+        for row in [header, *rows]
+    ]
+
+
+def format_summary(summary: dict[str, Any], dims: tuple[Dimension, ...]) -> str:
+    """Every trial, then the held-out re-scores against the defaults, then the verdict."""
+    names = [d.name for d in dims]
+    opponents = sorted({o for t in summary["trials"] for o in (t.get("per_opponent") or {})})
+    header = ["trial", "state", "objective", *(f"gd5:{o}" for o in opponents), *names]
+    rows = []
+    for t in summary["trials"]:
+        per = t.get("per_opponent") or {}
+        rows.append(
+            [
+                str(t["trial"]),
+                t["state"],
+                _cell(t["objective"]),
+                *(_cell(per.get(o)) for o in opponents),
+                *(_cell(t["params"][n]) for n in names),
+            ]
+        )
+    lines = _table(header, rows)
+    failed = [t for t in summary["trials"] if t["state"] == "failed"]
+    for t in failed:
+        lines.append(f"trial {t['trial']} failed: {t.get('error')}")
+    defaults = summary["defaults"]
+    lines.append("")
+    lines.append(
+        f"defaults: objective {_cell(defaults['objective'])} (training seeds), "
+        f"{_cell(defaults['holdout_objective'])} (held-out seeds)"
+    )
+    held_header = ["trial", "train", "held-out", "vs defaults", "se", "beyond noise"]
+    held_rows = []
+    for e in summary["holdout"]:
+        vs = e.get("vs_defaults") or {}
+        held_rows.append(
+            [
+                str(e["trial"]),
+                _cell(e["train_objective"]),
+                _cell(e["objective"]),
+                _cell(vs.get("diff")),
+                _cell(vs.get("se")),
+                "yes" if vs.get("beats") else "no",
+            ]
+        )
+    lines += _table(held_header, held_rows)
+    best = summary.get("best")
+    lines.append("")
+    if best is None:
+        lines.append("no trial finished: no best weights")
+    else:
+        vs = best["vs_defaults"]
+        verdict = "beats the defaults beyond the noise" if vs["beats"] else "within the noise"
+        lines.append(
+            f"best: trial {best['trial']}, held-out objective {_cell(best['objective'])}, "
+            f"{_cell(vs['diff'])} ± {_cell(vs['se'])} vs defaults ({verdict})"
+        )
+        lines.append("  " + ", ".join(f"{k}={v:g}" for k, v in best["params"].items()))
+    if summary.get("preset"):
+        lines.append(f"preset: {summary['preset']}")
+    if summary.get("plot"):
+        lines.append(f"plot: {summary['plot']}")
+    return "\n".join(lines)
+
+
+def plot(summary: dict[str, Any], dims: tuple[Dimension, ...], path: Path) -> Path:
+    """Objective against trial (with the best so far and the defaults), and each parameter
+    against the objective, as one PNG."""
+    import matplotlib  # noqa: PLC0415 (only a finished tune pays for the import)
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    trials = summary["trials"]
+    done = [t for t in trials if t["objective"] is not None]
+    failed = [t["trial"] for t in trials if t["objective"] is None]
+    panels = 1 + len(dims)
+    cols = min(3, panels)
+    rows = (panels + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.4 * rows), squeeze=False)
+    ax = axes[0][0]
+    xs, ys = [t["trial"] for t in done], [t["objective"] for t in done]
+    ax.scatter(xs, ys, s=14, label="trial")
+    best, running = float("-inf"), []
+    for y in ys:
+        best = max(best, y)
+        running.append(best)
+    ax.step(xs, running, where="post", color="C1", label="best so far")
+    if summary["defaults"]["objective"] is not None:
+        ax.axhline(summary["defaults"]["objective"], color="grey", ls="--", label="defaults")
+    if failed:
+        ax.scatter(failed, [min(ys, default=0.0)] * len(failed), marker="x", c="C3", label="failed")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("objective (training seeds)")
+    ax.legend(fontsize=7)
+    for i, dim in enumerate(dims, start=1):
+        ax = axes[i // cols][i % cols]
+        ax.scatter([t["params"][dim.name] for t in done], ys, s=14)
+        ax.axvline(dim.default, color="grey", ls="--")
+        ax.set_xlim(dim.low, dim.high)
+        ax.set_xlabel(dim.name)
+        ax.set_ylabel("objective")
+    for j in range(panels, rows * cols):
+        axes[j // cols][j % cols].axis("off")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
