@@ -69,7 +69,7 @@ def test_local_pool_and_ray_give_the_same_best_trial(
 ) -> None:
     ray = pytest.importorskip("ray")
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="WARNING")
     try:
         ray_run = _tune(TINY, RayPool("local", 2, _no_loss), tmp_path / "run.jsonl")
     finally:
