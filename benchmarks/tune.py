@@ -10,6 +10,7 @@ warmed before the clock runs: start-up is paid once per run, not per trial.
 
 from __future__ import annotations
 
+import logging
 import os
 import statistics
 import time
@@ -82,7 +83,9 @@ def _ray_cases(jobs: int, minutes: float, trips: int) -> list[Case]:
     except ImportError:
         return []
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="WARNING")
+    ray.init(
+        num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level=logging.WARNING
+    )
     try:
         timings = [
             _per_minute_us(RayPool("local", slots, _no_loss), jobs, minutes) for slots in (1, 2)

@@ -13,7 +13,6 @@ import json
 import os
 import signal
 import sys
-import time
 from pathlib import Path
 from types import FrameType
 from typing import Any
@@ -22,13 +21,12 @@ from tqdm import tqdm
 
 from server.console.presets import PresetError, PresetStore
 from server.errors import UserError
-from server.maps.params import DEFAULT_PARAMS
 from server.sim.opponents import LAYOUTS
-from server.tune.backends import Backend, BackendError, LocalPool, RayPool
-from server.tune.jobs import Job
-from server.tune.journal import Journal, JournalError
+from server.tune.backends import Backend, BackendError, LocalPool, OnLost, RayPool
+from server.tune.journal import JournalError
 from server.tune.objective import OBJECTIVES
-from server.tune.report import format_summary, plot
+from server.tune.report import format_summary
+from server.tune.runner import MakeBackend, execute
 from server.tune.search import SAMPLERS, TuneConfig, Tuner, best_so_far
 from server.tune.space import DEFAULT_PARAMS as DEFAULT_SPACE
 from server.tune.space import SpaceError, parse_space
@@ -140,21 +138,13 @@ def build_config(args: argparse.Namespace) -> TuneConfig:
     )
 
 
-def make_backend(ray: str | None, workers: int | None, journals: list[Journal]) -> Backend:
-    """The backend; lost workers are noted in the journal, opened once the backend is up (so
-    an unreachable cluster leaves no file behind)."""
-
-    def on_lost(job: Job, attempt: int, why: str) -> None:
-        event = {"event": "worker_lost", "key": job.key, "attempt": attempt, "why": why}
-        for journal in journals:
-            journal.add_event(event)
-
-    if ray is None:
-        return LocalPool(workers or os.cpu_count() or 1, on_lost)
-    try:
+def _backend(ray: str | None, workers: int | None) -> MakeBackend:
+    def make(on_lost: OnLost) -> Backend:
+        if ray is None:
+            return LocalPool(workers or os.cpu_count() or 1, on_lost)
         return RayPool(ray, workers, on_lost)
-    except BackendError as error:
-        raise UserError(str(error)) from None
+
+    return make
 
 
 def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
@@ -164,60 +154,39 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
 def run(args: argparse.Namespace) -> int:
     config = build_config(args)
     out: Path = args.out or Path("tuning") / f"tune-s{config.seed}.jsonl"
-    preset = args.preset or f"tune-s{config.seed}"
-    store = PresetStore(args.presets)
-    journals: list[Journal] = []
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)  # a kill ends as cleanly as ^C
-    backend: Backend | None = None
     progress: Any = None
-    start = time.perf_counter()
-    try:
-        backend = make_backend(args.ray, args.workers, journals)
-        journal = Journal(out, config.describe())
-        journals.append(journal)
-        tuner = Tuner(config, backend, journal)
+    trials: list[dict[str, Any]] = []
+
+    def on_start(tuner: Tuner) -> None:
+        nonlocal progress
         if sys.stderr.isatty():
             progress = tqdm(total=config.budget, initial=tuner.resumed, unit="trial")
-        trials: list[dict[str, Any]] = []
 
-        def on_result(record: dict[str, Any]) -> None:
-            trials.append(record)
-            if progress is not None:
-                progress.set_postfix(best=f"{best_so_far(trials):.3f}", refresh=False)
-                progress.update()
+    def on_result(record: dict[str, Any]) -> None:
+        trials.append(record)
+        if progress is not None:
+            progress.set_postfix(best=f"{best_so_far(trials):.3f}", refresh=False)
+            progress.update()
 
-        summary = tuner.run(on_result)
-        backend.close()
-        backend = None
-    except JournalError as error:
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)  # a kill ends as cleanly as ^C
+    try:
+        summary = execute(
+            config,
+            _backend(args.ray, args.workers),
+            out,
+            PresetStore(args.presets),
+            args.preset or f"tune-s{config.seed}",
+            on_start=on_start,
+            on_result=on_result,
+        )
+    except (BackendError, JournalError, PresetError) as error:
         raise UserError(str(error)) from None
     finally:
         if progress is not None:
             progress.close()
-        if backend is not None:
-            backend.close(kill=True)
-        for journal in journals:
-            journal.close()
         signal.signal(signal.SIGTERM, previous)
-    summary["wall_s"] = round(time.perf_counter() - start, 2)
-    summary["preset"] = None
-    best = summary["best"]
-    if best is not None:
-        try:
-            saved = store.save(preset, DEFAULT_PARAMS.updated(best["params"]))
-            summary["preset"] = str(saved.resolve())
-        except PresetError as error:
-            raise UserError(str(error)) from None
-    summary["plot"] = str(plot(summary, config.dims, out.with_suffix(".png")).resolve())
-    summary["out"] = str(out.resolve())
-    summary["config"] = config.describe()
     if args.json:
-        print(json.dumps(_contract_order(summary)))
+        print(json.dumps(summary))
     else:
         print(format_summary(summary, config.dims))
-    return 0 if best is not None else 1
-
-
-def _contract_order(summary: dict[str, Any]) -> dict[str, Any]:
-    head = {key: summary[key] for key in ("trials", "best", "preset")}
-    return {**head, **{k: v for k, v in summary.items() if k not in head}}
+    return 0 if summary["best"] is not None else 1

@@ -8,6 +8,7 @@ forked child of a process with threads (numba, tqdm, Ray) can deadlock.
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
 import os
 import signal
@@ -175,7 +176,7 @@ class RayPool:
             options: dict[str, Any] = {
                 "include_dashboard": False,
                 "log_to_driver": False,
-                "logging_level": "WARNING",
+                "logging_level": logging.WARNING,
             }
             if address == "local":
                 options["num_cpus"] = slots or os.cpu_count() or 1

@@ -211,7 +211,7 @@ class Tuner:
             trial = next(t for t in ranked if _number(t) == best_entry["trial"])
             best = {**best_entry, "params": trial["params"]}
         return {
-            "trials": [_compact(t) for t in trials],
+            "trials": [compact(t) for t in trials],
             "defaults": {
                 "objective": defaults.get("objective"),
                 "holdout_objective": base.get("objective"),
@@ -234,7 +234,7 @@ def _number(record: dict[str, Any]) -> int:
     return int(str(record["key"]).rpartition("-")[2])
 
 
-def _compact(record: dict[str, Any]) -> dict[str, Any]:
+def compact(record: dict[str, Any]) -> dict[str, Any]:
     """A trial for the summary: its number and scores, without every session's metrics."""
     out = {"trial": _number(record)}
     out.update((k, v) for k, v in record.items() if k not in {"kind", "key", "sessions"})

@@ -4,6 +4,7 @@ run again, a failing trial recorded while the search goes on, an interrupted run
 from __future__ import annotations
 
 import json
+import logging
 import os
 import signal
 import subprocess
@@ -69,7 +70,9 @@ def test_local_pool_and_ray_give_the_same_best_trial(
 ) -> None:
     ray = pytest.importorskip("ray")
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="WARNING")
+    ray.init(
+        num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level=logging.WARNING
+    )
     try:
         ray_run = _tune(TINY, RayPool("local", 2, _no_loss), tmp_path / "run.jsonl")
     finally:

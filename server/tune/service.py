@@ -1,0 +1,107 @@
+"""A tune started from the console: one run at a time in a thread of its own, its trials readable
+while they come (``GET /api/tune``), stoppable, and its best weights saved as a dashboard preset.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from pathlib import Path
+from typing import Any
+
+from server.console.presets import PresetStore
+from server.tune.backends import Backend, LocalPool, OnLost
+from server.tune.runner import execute
+from server.tune.search import TuneConfig, Tuner, compact
+
+
+class TuneBusyError(RuntimeError):
+    """A tune is already running."""
+
+
+class _StoppedError(Exception):
+    pass
+
+
+class TuneService:
+    """The console's tuning runs; the journals go to ``folder``, the presets to ``presets``."""
+
+    def __init__(self, presets: PresetStore, folder: Path = Path("tuning")) -> None:
+        self.presets = presets
+        self.folder = folder
+        self._lock = threading.Lock()
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._status: dict[str, Any] = {"state": "idle", "trials": []}
+
+    def start(self, config: TuneConfig, workers: int | None, preset: str) -> dict[str, Any]:
+        with self._lock:
+            if self._thread is not None and self._thread.is_alive():
+                raise TuneBusyError("a tune is already running; stop it first")
+            self._stop.clear()
+            self._status = {
+                "state": "running",
+                "config": config.describe(),
+                "budget": config.budget,
+                "done": 0,
+                "trials": [],
+                "best": None,
+                "preset": None,
+                "error": None,
+            }
+            self._thread = threading.Thread(
+                target=self._run, args=(config, workers, preset), name="tune", daemon=True
+            )
+            self._thread.start()
+            return self.status()
+
+    def _run(self, config: TuneConfig, workers: int | None, preset: str) -> None:
+        slots = workers or os.cpu_count() or 1
+
+        def make(on_lost: OnLost) -> Backend:
+            return LocalPool(slots, on_lost)
+
+        def on_start(tuner: Tuner) -> None:
+            with self._lock:
+                self._status["done"] = tuner.resumed
+
+        def on_result(record: dict[str, Any]) -> None:
+            with self._lock:
+                self._status["trials"].append(compact(record))
+                self._status["done"] += 1
+            if self._stop.is_set():
+                raise _StoppedError
+
+        out = self.folder / f"{preset}.jsonl"
+        try:
+            summary = execute(
+                config, make, out, self.presets, preset, on_start=on_start, on_result=on_result
+            )
+        except _StoppedError:
+            self._finish(state="stopped")
+        except Exception as error:  # the run's end, reported to whoever polls
+            self._finish(state="failed", error=f"{type(error).__name__}: {error}")
+        else:
+            self._finish(
+                state="done",
+                trials=summary["trials"],
+                best=summary["best"],
+                preset=preset if summary["preset"] else None,
+                defaults=summary["defaults"],
+                holdout=summary["holdout"],
+            )
+
+    def _finish(self, **changes: Any) -> None:
+        with self._lock:
+            self._status.update(changes)
+
+    def status(self) -> dict[str, Any]:
+        with self._lock:
+            return {**self._status, "trials": list(self._status["trials"])}
+
+    def stop(self, timeout_s: float | None = None) -> None:
+        """Ask the run to stop after the trial that finishes next, and wait for it."""
+        self._stop.set()
+        thread = self._thread
+        if thread is not None:
+            thread.join(timeout_s)
