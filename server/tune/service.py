@@ -53,7 +53,7 @@ class TuneService:
                 target=self._run, args=(config, workers, preset), name="tune", daemon=True
             )
             self._thread.start()
-            return self.status()
+        return self.status()
 
     def _run(self, config: TuneConfig, workers: int | None, preset: str) -> None:
         slots = workers or os.cpu_count() or 1
