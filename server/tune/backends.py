@@ -34,6 +34,10 @@ class BackendError(RuntimeError):
     """A backend that cannot start (Ray missing or unreachable); the message names the problem."""
 
 
+class BackendClosedError(RuntimeError):
+    """The backend was closed while a job was waited for."""
+
+
 class Backend(Protocol):
     slots: int
 
@@ -59,6 +63,7 @@ class LocalPool:
         self._running: dict[Future[Outcome], tuple[int, Job]] = {}
         self._queue: deque[Job] = deque()
         self._attempts: dict[str, int] = {}
+        self._closed = False
 
     def _executor(self, slot: int) -> ProcessPoolExecutor:
         executor = self._executors[slot]
@@ -68,6 +73,8 @@ class LocalPool:
         return executor
 
     def _fill(self) -> None:
+        if self._closed:
+            return
         busy = {slot for slot, _ in self._running.values()}
         for slot in range(self.slots):
             if not self._queue:
@@ -99,6 +106,8 @@ class LocalPool:
             if not self._running:
                 raise RuntimeError("next_done with no job submitted")
             done, _ = wait(list(self._running), return_when=FIRST_COMPLETED)
+            if self._closed:  # closed from another thread: its workers were ended on purpose
+                raise BackendClosedError("the pool was closed")
             future = next(iter(done))
             slot, job = self._running.pop(future)
             attempt = self._attempts[job.key]
@@ -122,14 +131,15 @@ class LocalPool:
             pid
             for executor in self._executors
             if executor is not None
-            for pid in list(executor._processes)
+            for pid in list(executor._processes or ())
         ]
 
     def close(self, *, kill: bool = False) -> None:
-        for executor in self._executors:
+        self._closed = True
+        for executor in list(self._executors):
             if executor is None:
                 continue
-            processes = list(executor._processes.values())
+            processes = list((executor._processes or {}).values())  # None once shut down
             executor.shutdown(wait=not kill, cancel_futures=True)
             if kill:
                 for process in processes:

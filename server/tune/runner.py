@@ -54,9 +54,11 @@ def execute(
         summary = tuner.run(on_result)
         finished = True
     finally:
-        backend.close(kill=not finished)
-        for journal in journals:
-            journal.close()
+        try:
+            backend.close(kill=not finished)
+        finally:
+            for journal in journals:
+                journal.close()
     summary["wall_s"] = round(time.perf_counter() - start, 2)
     summary["preset"] = None
     best = summary["best"]

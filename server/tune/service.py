@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from server.console.presets import PresetStore
-from server.tune.backends import Backend, LocalPool, OnLost
+from server.tune.backends import Backend, BackendClosedError, LocalPool, OnLost
 from server.tune.runner import execute
 from server.tune.search import TuneConfig, Tuner, compact
 
@@ -32,6 +32,7 @@ class TuneService:
         self._lock = threading.Lock()
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
+        self._backend: Backend | None = None
         self._status: dict[str, Any] = {"state": "idle", "trials": []}
 
     def start(self, config: TuneConfig, workers: int | None, preset: str) -> dict[str, Any]:
@@ -59,7 +60,10 @@ class TuneService:
         slots = workers or os.cpu_count() or 1
 
         def make(on_lost: OnLost) -> Backend:
-            return LocalPool(slots, on_lost)
+            pool = LocalPool(slots, on_lost)
+            with self._lock:
+                self._backend = pool
+            return pool
 
         def on_start(tuner: Tuner) -> None:
             with self._lock:
@@ -77,10 +81,13 @@ class TuneService:
             summary = execute(
                 config, make, out, self.presets, preset, on_start=on_start, on_result=on_result
             )
-        except _StoppedError:
+        except (_StoppedError, BackendClosedError):
             self._finish(state="stopped")
         except Exception as error:  # the run's end, reported to whoever polls
-            self._finish(state="failed", error=f"{type(error).__name__}: {error}")
+            if self._stop.is_set():  # ended under it by close(): not a failure of the run
+                self._finish(state="stopped")
+            else:
+                self._finish(state="failed", error=f"{type(error).__name__}: {error}")
         else:
             self._finish(
                 state="done",
@@ -99,9 +106,17 @@ class TuneService:
         with self._lock:
             return {**self._status, "trials": list(self._status["trials"])}
 
-    def stop(self, timeout_s: float | None = None) -> None:
-        """Ask the run to stop after the trial that finishes next, and wait for it."""
+    def stop(self) -> dict[str, Any]:
+        """Ask the run to stop after the trial that finishes next (its journal keeps the rest)."""
         self._stop.set()
-        thread = self._thread
-        if thread is not None:
-            thread.join(timeout_s)
+        return self.status()
+
+    def close(self, timeout_s: float = 10.0) -> None:
+        """End a run now (the console is shutting down): its workers are killed."""
+        self._stop.set()
+        with self._lock:
+            backend = self._backend
+        if backend is not None:
+            backend.close(kill=True)
+        if self._thread is not None:
+            self._thread.join(timeout_s)

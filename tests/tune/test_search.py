@@ -19,21 +19,10 @@ from server.tune.backends import LocalPool, RayPool
 from server.tune.jobs import Job, run_job
 from server.tune.journal import Journal
 from server.tune.search import TuneConfig, Tuner
-from server.tune.space import parse_space
+from tests.tune.configs import MINUTES, SPACE, TINY, tinier
 
 pytestmark = pytest.mark.slow
 
-SPACE = "kick_opponent_height,clear_path_height"
-MINUTES = 10 / 60  # ten simulated seconds per session
-TINY = TuneConfig(
-    dims=parse_space(SPACE),
-    budget=4,
-    sessions_per_trial=1,
-    minutes=MINUTES,
-    holdout=2,
-    top=2,
-    window=4,
-)
 CLI_TINY = [
     *("--params", SPACE, "--budget", "4", "--sessions-per-trial", "1"),
     *("--minutes", str(MINUTES), "--holdout", "2", "--top", "2", "--window", "4"),
@@ -68,7 +57,8 @@ def local_run(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 def test_local_pool_and_ray_give_the_same_best_trial(
     local_run: dict[str, Any], tmp_path: Path
 ) -> None:
-    ray = pytest.importorskip("ray")
+    import ray  # the optional extra; make test installs it, so this test always runs
+
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     ray.init(
         num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level=logging.WARNING
@@ -95,15 +85,7 @@ def fail_trial_1(job: Job) -> dict[str, Any]:
 
 
 def test_a_trial_that_raises_is_recorded_failed_and_the_search_goes_on(tmp_path: Path) -> None:
-    config = TuneConfig(
-        dims=TINY.dims,
-        budget=3,
-        sessions_per_trial=1,
-        minutes=5 / 60,
-        opponents=("chaser",),
-        holdout=2,
-        top=1,
-    )
+    config = tinier()
     summary = _tune(config, LocalPool(2, _no_loss, fn=fail_trial_1), tmp_path / "run.jsonl")
     failed = summary["trials"][1]
     assert failed["state"] == "failed" and "ZeroDivisionError" in failed["error"]
