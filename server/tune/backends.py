@@ -125,15 +125,6 @@ class LocalPool:
                 return job, {"error": f"{type(error).__name__}: {error}", "attempts": attempt}
             return job, {**future.result(), "attempts": attempt}
 
-    def pids(self) -> list[int]:
-        """The worker processes alive now (for the tests and the benchmark)."""
-        return [
-            pid
-            for executor in self._executors
-            if executor is not None
-            for pid in list(executor._processes or ())
-        ]
-
     def close(self, *, kill: bool = False) -> None:
         self._closed = True
         for executor in list(self._executors):
