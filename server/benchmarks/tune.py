@@ -15,7 +15,7 @@ import os
 import statistics
 import time
 
-from benchmarks.harness import Case
+from server.benchmarks.harness import Case
 from server.tune.backends import Backend, LocalPool, RayPool
 from server.tune.jobs import Job, run_job
 
