@@ -16,10 +16,12 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from server import __version__
+from server.console.presets import PresetStore
 from server.console.routes import ROUTERS
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
+from server.tune.service import TuneService
 
 Builder = Callable[[ConsoleSettings], Console]
 
@@ -47,6 +49,7 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
             await asyncio.to_thread(console.close)
             if viser is not None:
                 await asyncio.to_thread(viser.close)
+            await asyncio.to_thread(app.state.tune.close)  # a running tune's workers end too
 
     app = FastAPI(
         title="MAPS Console",
@@ -58,6 +61,7 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
     app.state.token = settings.token
     app.state.console = None
     app.state.viser = None
+    app.state.tune = TuneService(PresetStore(settings.presets), settings.tuning)
     app.add_exception_handler(RequestValidationError, _validation_error)
     for router in ROUTERS:
         app.include_router(router)

@@ -24,6 +24,8 @@ from server.sim.live import MAX_SPEED
 from server.world import Command, Mode, Role
 
 _STRICT = ConfigDict(extra="forbid", strict=True)
+CALIBRATION_NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$"
+"""A file name the console writes (a preset, a calibration): the presets' own rule."""
 _SENT = ConfigDict(json_schema_serialization_defaults_required=True)
 """For messages the server sends whole: a field with a default is still always there."""
 # The loop's own frozen dataclasses (``VisionHealth``, ``RadioStats``) are part of the contract as
@@ -283,9 +285,74 @@ class PresetSaved(BaseModel):
     presets: list[str]
 
 
+# --- weight tuning (maps-console tune from the console, docs/scaling.md) ----------------------
+
+
+class TuneIn(BaseModel):
+    """``POST /api/tune``: a tune on the console's machine, with ``maps-console tune``'s options."""
+
+    model_config = _STRICT
+    params: str | None = Field(None, max_length=2000)
+    """``a,b=lo:hi,...`` within the schema's bounds; None: the default search."""
+    budget: int = Field(20, ge=1, le=1000)
+    sessions_per_trial: int = Field(2, ge=1, le=50)
+    minutes: float = Field(1.0, gt=0, le=10, allow_inf_nan=False)
+    opponents: list[Opponents] = Field(
+        default_factory=lambda: ["stationary", "chaser"], min_length=1
+    )
+    objective: Literal["goal-diff", "goals-for", "goals-against"] = "goal-diff"
+    sampler: Literal["tpe", "random"] = "tpe"
+    seed: int = Field(0, ge=0, le=1_000_000)
+    holdout: int = Field(4, ge=2, le=50)
+    top: int = Field(3, ge=1, le=10)
+    workers: int | None = Field(None, ge=1, le=64)
+    """None: one per core."""
+    preset: str = Field("tune-console", pattern=CALIBRATION_NAME_PATTERN)
+    """The preset the best weights are saved as."""
+
+
+class TuneTrial(BaseModel):
+    model_config = _SENT
+    trial: int
+    state: Literal["complete", "failed"]
+    objective: float | None
+    params: dict[str, float]
+    per_opponent: dict[str, float] | None = None
+    """Goal difference per 5 minutes against each opposition."""
+    error: str | None = None
+    attempts: int = 1
+
+
+class TuneVsDefaults(BaseModel):
+    diff: float
+    se: float
+    beats: bool
+    """More than two standard errors above the defaults on the held-out seeds."""
+
+
+class TuneBest(BaseModel):
+    trial: int
+    objective: float
+    """On the held-out seeds."""
+    train_objective: float
+    params: dict[str, float]
+    vs_defaults: TuneVsDefaults
+
+
+class TuneStatus(BaseModel):
+    model_config = _SENT
+    state: Literal["idle", "running", "done", "stopped", "failed"]
+    budget: int | None = None
+    done: int = 0
+    trials: list[TuneTrial] = Field(default_factory=list)
+    best: TuneBest | None = None
+    preset: str | None = None
+    error: str | None = None
+
+
 # --- calibration (the calibration page) -------------------------------------------------------
 
-CALIBRATION_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")
+CALIBRATION_NAME = re.compile(CALIBRATION_NAME_PATTERN)
 CLASS_NAME = re.compile(r"^[a-z][a-z0-9_]{0,23}$")
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Channel = Annotated[int, Field(ge=0, le=255)]

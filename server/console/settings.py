@@ -49,6 +49,8 @@ class ConsoleSettings(BaseSettings):
     fresh_frames_to_resume: int = Field(5, ge=1, le=1000)
     presets: Path = Path("presets")
     """Folder for named parameter presets (JSON files) saved from the dashboard."""
+    tuning: Path = Path("tuning")
+    """Folder for the journals and plots of tunes started from the console."""
     calibrations: Path = Path("calibrations")
     """Folder for camera calibrations (versioned JSON) saved from the calibration page."""
     viser_port: int = Field(8080, ge=-1, le=65535)

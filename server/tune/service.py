@@ -60,10 +60,11 @@ class TuneService:
         slots = workers or os.cpu_count() or 1
 
         def make(on_lost: OnLost) -> Backend:
-            pool = LocalPool(slots, on_lost)
-            with self._lock:
-                self._backend = pool
-            return pool
+            with self._lock:  # a stop either sees this pool or is seen here
+                if self._stop.is_set():
+                    raise _StoppedError
+                self._backend = LocalPool(slots, on_lost)
+                return self._backend
 
         def on_start(tuner: Tuner) -> None:
             with self._lock:
@@ -106,17 +107,18 @@ class TuneService:
         with self._lock:
             return {**self._status, "trials": list(self._status["trials"])}
 
-    def stop(self) -> dict[str, Any]:
-        """Ask the run to stop after the trial that finishes next (its journal keeps the rest)."""
-        self._stop.set()
-        return self.status()
-
-    def close(self, timeout_s: float = 10.0) -> None:
-        """End a run now (the console is shutting down): its workers are killed."""
-        self._stop.set()
+    def stop(self, timeout_s: float = 10.0) -> dict[str, Any]:
+        """End the running tune now: its workers are killed, the trials that finished stay in its
+        journal (``maps-console tune`` with the same options resumes it)."""
         with self._lock:
-            backend = self._backend
+            self._stop.set()
+            backend, self._backend = self._backend, None
         if backend is not None:
             backend.close(kill=True)
         if self._thread is not None:
             self._thread.join(timeout_s)
+        return self.status()
+
+    def close(self) -> None:
+        """The console is shutting down: a running tune ends with it."""
+        self.stop()

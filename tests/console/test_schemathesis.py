@@ -28,6 +28,7 @@ def test_no_input_makes_the_server_fail(tmp_path: Path) -> None:
         record=None,
         presets=tmp_path / "presets",
         calibrations=tmp_path / "calibrations",
+        tuning=tmp_path / "tuning",
     )
     app = create_app(console_settings)
     ran: list[tuple[str, int]] = []

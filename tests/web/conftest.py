@@ -56,7 +56,12 @@ def dashboard(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Dashboard]:
     presets = tmp_path_factory.mktemp("presets")
     calibrations = tmp_path_factory.mktemp("calibrations")
     settings = ConsoleSettings(
-        token=TOKEN, record=None, presets=presets, calibrations=calibrations, viser_port=0
+        token=TOKEN,
+        record=None,
+        presets=presets,
+        calibrations=calibrations,
+        tuning=tmp_path_factory.mktemp("tuning"),
+        viser_port=0,
     )
     with ServerThread(create_app(settings)) as server:
         board = Dashboard(server)

@@ -57,6 +57,8 @@ export interface Wire {
   StreamError: StreamError;
   Subscribe: Subscribe;
   Subscribed: Subscribed;
+  TuneIn: TuneIn;
+  TuneStatus: TuneStatus;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
@@ -806,4 +808,82 @@ export interface Subscribed {
   rejected: {
     [k: string]: string;
   };
+}
+/**
+ * ``POST /api/tune``: a tune on the console's machine, with ``maps-console tune``'s options.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneIn".
+ */
+export interface TuneIn {
+  params?: string | null;
+  budget?: number;
+  sessions_per_trial?: number;
+  minutes?: number;
+  /**
+   * @minItems 1
+   */
+  opponents?: [
+    "stationary" | "stationary-wall" | "stationary-spread" | "none" | "chaser",
+    ...("stationary" | "stationary-wall" | "stationary-spread" | "none" | "chaser")[]
+  ];
+  objective?: "goal-diff" | "goals-for" | "goals-against";
+  sampler?: "tpe" | "random";
+  seed?: number;
+  holdout?: number;
+  top?: number;
+  workers?: number | null;
+  preset?: string;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneStatus".
+ */
+export interface TuneStatus {
+  state: "idle" | "running" | "done" | "stopped" | "failed";
+  budget: number | null;
+  done: number;
+  trials: TuneTrial[];
+  best: TuneBest | null;
+  preset: string | null;
+  error: string | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneTrial".
+ */
+export interface TuneTrial {
+  trial: number;
+  state: "complete" | "failed";
+  objective: number | null;
+  params: {
+    [k: string]: number;
+  };
+  per_opponent: {
+    [k: string]: number;
+  } | null;
+  error: string | null;
+  attempts: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneBest".
+ */
+export interface TuneBest {
+  trial: number;
+  objective: number;
+  train_objective: number;
+  params: {
+    [k: string]: number;
+  };
+  vs_defaults: TuneVsDefaults;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneVsDefaults".
+ */
+export interface TuneVsDefaults {
+  diff: number;
+  se: number;
+  beats: boolean;
 }

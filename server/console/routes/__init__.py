@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from server.console.routes import api, calibration, dashboard, live, match, pages
+from server.console.routes import api, calibration, dashboard, live, match, pages, tune
 
 ROUTERS: tuple[APIRouter, ...] = (
     api.router,
@@ -12,6 +12,7 @@ ROUTERS: tuple[APIRouter, ...] = (
     match.router,
     calibration.router,
     live.router,
+    tune.router,
     pages.router,
 )
 """Every router of the app, in the order it includes them (the wire types are built from these)."""

@@ -1,4 +1,4 @@
-"""The dashboard's pages and files (web/): ``/``, ``/calibrate``, the compiled scripts in
+"""The dashboard's pages and files (web/): ``/``, ``/calibrate``, ``/tune``, the compiled scripts in
 web/dist and the few ES modules it imports from web/node_modules (no CDN: it works offline)."""
 
 from __future__ import annotations
@@ -35,6 +35,11 @@ def index() -> FileResponse:
 @router.get("/calibrate")
 def calibrate() -> FileResponse:
     return _file(WEB_DIR / "calibrate.html")
+
+
+@router.get("/tune")
+def tune() -> FileResponse:
+    return _file(WEB_DIR / "tune.html")
 
 
 @router.get("/web/{name:path}")
