@@ -9,6 +9,7 @@ interrupt resumes where it stopped.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import signal
@@ -170,15 +171,17 @@ def run(args: argparse.Namespace) -> int:
 
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)  # a kill ends as cleanly as ^C
     try:
-        summary = execute(
-            config,
-            _backend(args.ray, args.workers),
-            out,
-            PresetStore(args.presets),
-            args.preset or f"tune-s{config.seed}",
-            on_start=on_start,
-            on_result=on_result,
-        )
+        # Stdout carries only the result: Ray prints its workers' troubles there otherwise.
+        with contextlib.redirect_stdout(sys.stderr):
+            summary = execute(
+                config,
+                _backend(args.ray, args.workers),
+                out,
+                PresetStore(args.presets),
+                args.preset or f"tune-s{config.seed}",
+                on_start=on_start,
+                on_result=on_result,
+            )
     except (BackendError, JournalError, PresetError) as error:
         raise UserError(str(error)) from None
     finally:
