@@ -107,7 +107,7 @@ class TuneService:
         with self._lock:
             return {**self._status, "trials": list(self._status["trials"])}
 
-    def stop(self, timeout_s: float = 10.0) -> dict[str, Any]:
+    def stop(self, timeout_s: float = 2.0) -> dict[str, Any]:
         """End the running tune now: its workers are killed, the trials that finished stay in its
         journal (``maps-console tune`` with the same options resumes it)."""
         with self._lock:
@@ -121,4 +121,4 @@ class TuneService:
 
     def close(self) -> None:
         """The console is shutting down: a running tune ends with it."""
-        self.stop()
+        self.stop(timeout_s=10.0)

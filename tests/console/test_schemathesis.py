@@ -18,7 +18,8 @@ from server.console.app import create_app
 from server.console.settings import ConsoleSettings
 from tests.console.servers import TOKEN, ServerThread
 
-pytestmark = pytest.mark.slow
+# Every operation gets 160 cases: on a loaded 2-core machine the whole run passes 300 s.
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 EXAMPLES = {schemathesis.GenerationMode.POSITIVE: 80, schemathesis.GenerationMode.NEGATIVE: 80}
 
 
