@@ -8,6 +8,7 @@ equality on random worlds.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import lru_cache
 
 import numpy as np
@@ -16,9 +17,10 @@ import numpy.typing as npt
 from server.field import FieldSpec, Grid64
 from server.maps import elements as el
 from server.maps import kernels, kernels_plan
-from server.maps.fields import intercept_towards_home_goal, keep_out_of_goal_area
-from server.maps.goalie import APPROACHING_SPEED_MPS, ROBOT_HALF_WIDTH_M
+from server.maps.goalie import goalie_plan
+from server.maps.kernel_args import kernel_arrays
 from server.maps.params import Params
+from server.maps.team import first_placed
 from server.world import Ball, Command, Mode, RobotPlan, Role, WorldState
 
 Point = tuple[float, float]
@@ -29,40 +31,19 @@ I64 = npt.NDArray[np.int64]
 _ROLE_INDEX = {role: i for i, role in enumerate(el.ROLE_ORDER)}
 
 
-@lru_cache(maxsize=16)
-def _centre_lists(spec: FieldSpec) -> tuple[list[float], list[float]]:
-    x_m, y_m = spec.cell_centres()
-    return x_m[0, :].tolist(), y_m[:, 0].tolist()
+FrameStatic = tuple[F64, F64, Grid64, Grid64, F64, F64, F64]
 
 
 @lru_cache(maxsize=16)
-def _static(spec: FieldSpec, params: Params) -> tuple[F64, F64, Grid64, Grid64, F64, F64]:
-    """Everything fixed for a parameter set: cell centres, the base field, every role's mask,
-    the grid geometry and the kernel's weights."""
+def _static(spec: FieldSpec, params: Params) -> FrameStatic:
+    """Everything fixed for a field and parameter set: cell centres, the base field, every
+    role's mask, the grid geometry, and the kernels' weight and control arrays."""
     x_m, y_m = spec.cell_centres()
     masks = np.stack([el.position_mask(spec, role, params) for role in el.ROLE_ORDER])
     grid = np.array(
         [-spec.half_length_m, -spec.half_width_m, spec.cell_w_m, spec.cell_h_m], dtype=np.float64
     )
-    weights = np.array(
-        [
-            params.kick_opponent_height,
-            params.kick_opponent_radius_m,
-            params.kick_continuation_gain,
-            params.kick_dish_slope_per_m,
-            params.attack_robot_height,
-            params.attack_robot_radius_m,
-            params.clear_path_height,
-            params.clear_path_radius_m,
-            params.attack_dish_slope_per_m,
-            params.defend_opponent_height,
-            params.defend_opponent_radius_m,
-            -params.defend_home_height,
-            params.defend_home_radius_m,
-            -params.defend_dish_slope_per_m,
-        ],
-        dtype=np.float64,
-    )
+    weights, control = kernel_arrays(spec, params)
     return (
         np.ascontiguousarray(x_m[0, :]),
         np.ascontiguousarray(y_m[:, 0]),
@@ -70,43 +51,22 @@ def _static(spec: FieldSpec, params: Params) -> tuple[F64, F64, Grid64, Grid64, 
         masks,
         grid,
         weights,
+        control,
     )
 
 
-FrameStatic = tuple[F64, F64, Grid64, Grid64, F64, F64, F64]
 _last_static: list[tuple[FieldSpec, Params, FrameStatic]] = []
 """The last parameter set's arrays, found by identity: a match plans with one parameter set for
 many frames, and hashing a Params every frame costs more than the rest of the look-up."""
 
 
 def _frame_static(spec: FieldSpec, params: Params) -> FrameStatic:
-    """``_static`` and ``_control`` in one look-up, for the hot path."""
+    """``_static`` for the hot path, the last parameter set found by identity first."""
     if _last_static and _last_static[0][0] is spec and _last_static[0][1] is params:
         return _last_static[0][2]
-    found = (*_static(spec, params), _control(spec, params))
+    found = _static(spec, params)
     _last_static[:] = [(spec, params, found)]
     return found
-
-
-@lru_cache(maxsize=16)
-def _control(spec: FieldSpec, params: Params) -> F64:
-    """Algorithm 1's thresholds for ``kernels_plan`` (its C_* indices give the order)."""
-    return np.array(
-        [
-            params.kicker_hysteresis_m,
-            params.control_gain_margin_m,
-            params.control_lose_margin_m,
-            params.goal_area_depth_m,
-            params.goal_area_half_width_m,
-            params.mark_distance_m,
-            params.goalie_depth_m,
-            spec.half_length_m,
-            spec.half_width_m,
-            max(spec.goal_width_m / 2.0 - ROBOT_HALF_WIDTH_M, 0.0),
-            APPROACHING_SPEED_MPS,
-        ],
-        dtype=np.float64,
-    )
 
 
 _COMMANDS = (Command.HALT, Command.GOTO, Command.KICK)
@@ -120,23 +80,35 @@ def plan_frame(
     params: Params,
     previous_mode: Mode | None,
     previous_kicker: int | None,
+    penalties: Mapping[int, float] | None = None,
+    roles: Mapping[int, Role] | None = None,
 ) -> tuple[tuple[RobotPlan, ...], int | None, Mode]:
     """Algorithm 1 for a frame with the ball seen, in one kernel call: every robot's plan (world
-    order), the kicker and the mode."""
+    order), the kicker and the mode. ``penalties`` (metres) are added to robots' kick claims;
+    ``roles``, if given, are the robots' roles this frame and the robots planned (the others
+    are left out, as reallocation leaves a failed robot out)."""
     xs, ys, base, masks, grid, weights, control = _frame_static(world.field, params)
-    home = world.home
+    home = world.home if roles is None else tuple(r for r in world.home if r.id in roles)
+    role_of = {r.id: r.role for r in home} if roles is None else roles
     rows: list[float] = []
+    penalty = penalties or {}
     for robot in home:
-        rows += (robot.x_m, robot.y_m, _ROLE_INDEX[robot.role], robot.id)
+        rows += (
+            robot.x_m,
+            robot.y_m,
+            _ROLE_INDEX[role_of[robot.id]],
+            robot.id,
+            penalty.get(robot.id, 0.0),
+        )
     for opponent in world.opponents:
-        rows += (opponent.x_m, opponent.y_m, -1.0, -1.0)
+        rows += (opponent.x_m, opponent.y_m, -1.0, -1.0, 0.0)
     out, kicker, mode = kernels_plan.algorithm1(
         xs,
         ys,
         grid,
         base,
         masks,
-        np.array(rows, dtype=np.float64).reshape(-1, 4),
+        np.array(rows, dtype=np.float64).reshape(-1, 5),
         len(home),
         _GOALIE,
         ball.x_m,
@@ -149,7 +121,7 @@ def plan_frame(
         control,
     )
     robots = tuple(
-        RobotPlan(robot.id, robot.role, _COMMANDS[int(row[0])], row[1], row[2])
+        RobotPlan(robot.id, role_of[robot.id], _COMMANDS[int(row[0])], row[1], row[2])
         for robot, row in zip(home, out.tolist(), strict=True)
     )
     return robots, (None if kicker < 0 else int(kicker)), _MODES[mode]
@@ -166,7 +138,8 @@ def plan_targets(
     mode: Mode,
     totals: Grid64 | None = None,
 ) -> tuple[Point, dict[int, Point]]:
-    """The kicker's kick-to target and every other field robot's go-to target.
+    """The kicker's kick-to target and every other field robot's go-to target, handed out in
+    turn as ``server.maps.team`` does (the goalie placed at its own target first).
 
     ``totals``, if given, must be shaped (1 + number of go-to robots, ny, nx): it receives the
     kick-to field and each go-to robot's field (in world order), for comparison with the
@@ -174,46 +147,38 @@ def plan_targets(
     spec = world.field
     if totals is not None and totals.shape != (1 + _goto_count(world, kicker), *spec.shape):
         raise ValueError(f"totals must be shaped (1 + go-to robots, ny, nx), got {totals.shape}")
-    xs, ys, base, masks, grid, weights = _static(spec, params)
+    xs, ys, base, masks, grid, weights, control = _static(spec, params)
     home = world.home
     points = np.array(
         [(r.x_m, r.y_m) for r in home] + [(o.x_m, o.y_m) for o in world.opponents],
         dtype=np.float64,
     ).reshape(-1, 2)
+    goalie = next((r for r in home if r.role is Role.GOALIE), None)
+    goalie_plan_ = None if goalie is None else goalie_plan(spec, goalie, Ball(*ball), params)
+    placed_at = first_placed(ball, goalie_plan_, kicker)
+    placed = points[: len(home)].copy()
+    is_placed = np.zeros(len(home), dtype=np.bool_)
+    taken = np.zeros((len(home) + 1, 2))
+    for i, robot in enumerate(home):
+        if robot.id in placed_at:
+            placed[i] = placed_at[robot.id]
+            is_placed[i] = True
+    for n, point in enumerate(placed_at.values()):
+        taken[n] = point
     focal = [i for i, r in enumerate(home) if r.role is not Role.GOALIE and r.id != kicker]
     roles = [_ROLE_INDEX[home[i].role] for i in focal]
     focal_iy, focal_ix = spec.cell_of(*ball)
-    cells = kernels.plan_cells(
-        xs,
-        ys,
-        grid,
-        base,
-        masks,
-        points,
-        len(home),
-        np.array(focal, dtype=np.int64),
-        np.array(roles, dtype=np.int64),
-        ball[0],
-        ball[1],
-        focal_iy,
-        focal_ix,
-        kicker is not None,
-        mode is Mode.ATTACK,
-        weights,
-        _NO_TOTALS if totals is None else totals,
-        totals is not None,
-    )
-    x_list, y_list = _centre_lists(spec)
-    chosen = cells.tolist()
-    kick_target = (x_list[chosen[0][1]], y_list[chosen[0][0]])
-    targets: dict[int, Point] = {}
-    for n, i in enumerate(focal, start=1):
-        point = (x_list[chosen[n][1]], y_list[chosen[n][0]])
-        if mode is Mode.ATTACK:
-            targets[home[i].id] = keep_out_of_goal_area(spec, point, params)
-        else:
-            targets[home[i].id] = intercept_towards_home_goal(spec, point, params)
-    return kick_target, targets
+    kicker_at = next((i for i, r in enumerate(home) if r.id == kicker), -1)
+    _, targets = kernels.plan_cells(
+        xs, ys, grid, base, masks, points, len(home),
+        np.array(focal, dtype=np.int64), np.array(roles, dtype=np.int64),
+        ball[0], ball[1], focal_iy, focal_ix, kicker_at, mode is Mode.ATTACK,
+        placed, is_placed, taken, len(placed_at), weights, control,
+        _NO_TOTALS if totals is None else totals, totals is not None,
+    )  # fmt: skip
+    rows = targets.tolist()
+    goto = {home[i].id: (rows[n][0], rows[n][1]) for n, i in enumerate(focal, start=1)}
+    return (rows[0][0], rows[0][1]), goto
 
 
 def _goto_count(world: WorldState, kicker: int | None) -> int:
