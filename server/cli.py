@@ -31,6 +31,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("recordings", "the match recordings on disk: list, info, recover"),
     ("ssl_log", "SSL log files: info, export a recording, play one over UDP"),
     ("replay", "the dashboard in review mode: recordings only, no loop, no radio"),
+    ("tune", "weight search by simulated sessions, on a local pool or Ray"),
 )
 
 

@@ -19,11 +19,13 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from server import __version__
 from server.console.guards import CALIBRATION_BODY_BYTES, TokenFirst, trusted_hosts
+from server.console.presets import PresetStore
 from server.console.routes import ROUTERS, calibration
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
 from server.recording.library import Library
+from server.tune.service import TuneService
 
 Builder = Callable[[ConsoleSettings], Console]
 
@@ -66,6 +68,7 @@ def create_app(
             library.close()
             if viser is not None:
                 await asyncio.to_thread(viser.close)
+            await asyncio.to_thread(app.state.tune.close)  # a running tune's workers end too
 
     app = FastAPI(
         title="MAPS Console",
@@ -82,6 +85,7 @@ def create_app(
     app.state.library = None
     app.state.console = None
     app.state.viser = None
+    app.state.tune = TuneService(PresetStore(settings.presets), settings.tuning)
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.add_middleware(TokenFirst, token=settings.token)
     # Added last, so it runs first: a request for a foreign host name gets nothing else.
