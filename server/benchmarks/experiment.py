@@ -20,6 +20,7 @@ from typing import Any
 
 from scipy import stats
 
+from server.benchmarks import profiles
 from server.benchmarks.sim import _realtime_case
 from server.maps.params import DEFAULT_PARAMS
 from server.sim.session import SessionConfig, build_match, run_sessions, session_configs
@@ -142,11 +143,13 @@ def kick_target_evidence(sessions: int, minutes: float) -> dict[str, float]:
     distances = []
     for seed in range(sessions):
         match = build_match(SessionConfig(coordination=True, minutes=minutes, seed=seed))
+        frames = match.frames_seen
         while match.referee.clock_s < minutes * 60.0:
             match.step()
             plan = match.last_plan
-            if match.step_index % match.config.frame_every_steps != 1 or plan is None:
+            if match.frames_seen == frames or plan is None:
                 continue
+            frames = match.frames_seen
             if match.hold_s > 0:
                 continue
             samples += 1
@@ -327,6 +330,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--evidence-sessions", type=int, default=3)
     parser.add_argument("--evidence-minutes", type=float, default=2.0)
     parser.add_argument("--variant-sessions", type=int, default=10)
+    parser.add_argument("--layout-sessions", type=int, default=10)
+    parser.add_argument("--sensitivity-sessions", type=int, default=4)
+    parser.add_argument("--sensitivity-minutes", type=float, default=2.0)
     parser.add_argument("--output", type=Path, default=Path("docs/experiments.md"))
     args = parser.parse_args(argv)
     configs = []
@@ -349,10 +355,23 @@ def main(argv: list[str] | None = None) -> int:
         session_configs(variant_base, min(args.variant_sessions, args.sessions)),
         workers=args.workers,
     )
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    args.output.write_text(
-        render(on, off, args, wall_s, realtime, evidence, variant), encoding="utf-8"
+    by_profile, sensitivity = profiles.run_all(
+        {"on": on, "off": off},
+        args.sessions,
+        args.layout_sessions,
+        args.minutes,
+        args.sensitivity_sessions,
+        args.sensitivity_minutes,
+        args.workers,
     )
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    figure = args.output.with_name("experiments-sessions.png")
+    profiles.plot_sessions(by_profile, figure)
+    text = render(on, off, args, wall_s, realtime, evidence, variant)
+    text += "\n" + profiles.profile_section(
+        by_profile, sensitivity, args.sensitivity_minutes, figure
+    )
+    args.output.write_text(text, encoding="utf-8")
     print(f"wrote {args.output} ({2 * args.sessions} sessions in {wall_s:.0f} s)")
     return 0
 

@@ -11,13 +11,14 @@ import json
 import math
 import os
 import sys
+from dataclasses import replace
 from typing import Any
 
 from tqdm import tqdm
 
 from server.errors import UserError
-from server.sim.engine import VisionConfig
 from server.sim.opponents import LAYOUTS
+from server.sim.profile import PROFILE_NAMES, PROFILES, RobotProfile
 from server.sim.session import (
     METRICS,
     SessionConfig,
@@ -37,6 +38,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="MAPS on, or the control arm: every robot told to kick to the goal",
     )
     parser.add_argument(
+        "--profile",
+        choices=PROFILE_NAMES,
+        default="modern",
+        help="the robots: modern (a kicker) or rr98 (the paper's RoboRoos '98; docs/simulator.md)",
+    )
+    parser.add_argument(
         "--opponents",
         choices=LAYOUTS,
         default="stationary",
@@ -54,22 +61,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="ground-truth poses with noise and latency (the fast default)",
     )
     parser.add_argument(
+        "--vision-fps",
+        type=float,
+        default=None,
+        help="vision frames a second (default: the profile's, 25; the '98 competition ran 4-8)",
+    )
+    parser.add_argument(
         "--vision-noise-mm",
         type=float,
-        default=2.0,
-        help="position noise, standard deviation in mm (default 2)",
+        default=None,
+        help="position noise, standard deviation in mm (default: the profile's)",
     )
     parser.add_argument(
         "--vision-heading-noise-mrad",
         type=float,
-        default=20.0,
-        help="heading noise, standard deviation in mrad (default 20)",
+        default=None,
+        help="heading noise, standard deviation in mrad (default: the profile's)",
     )
     parser.add_argument(
         "--vision-latency-ms",
         type=float,
-        default=40.0,
-        help="vision latency in ms, rounded to whole frames (default 40)",
+        default=None,
+        help="vision latency in ms, rounded to whole frames (default: the profile's)",
     )
     parser.add_argument(
         "--workers",
@@ -83,29 +96,48 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _configs(args: argparse.Namespace) -> list[SessionConfig]:
     if not 1 <= args.sessions <= MAX_SESSIONS:
         raise UserError(f"--sessions must be in [1, {MAX_SESSIONS}], got {args.sessions}")
-    for name in ("minutes", "vision_noise_mm", "vision_heading_noise_mrad", "vision_latency_ms"):
-        if not math.isfinite(getattr(args, name)):
+    for name in (
+        "minutes",
+        "vision_fps",
+        "vision_noise_mm",
+        "vision_heading_noise_mrad",
+        "vision_latency_ms",
+    ):
+        if getattr(args, name) is not None and not math.isfinite(getattr(args, name)):
             raise UserError(f"--{name.replace('_', '-')} must be finite, got {getattr(args, name)}")
     if not 0 < args.minutes <= 120:
         raise UserError(f"--minutes must be in (0, 120], got {args.minutes}")
     if args.seed < 0:
         raise UserError(f"--seed must be >= 0, got {args.seed}")
     try:
-        vision = VisionConfig(
-            noise_m=args.vision_noise_mm / 1000.0,
-            heading_noise_rad=args.vision_heading_noise_mrad / 1000.0,
-            latency_ms=args.vision_latency_ms,
-        )
         base = SessionConfig(
             coordination=args.coordination == "on",
             opponents=args.opponents,
             minutes=args.minutes,
             seed=args.seed,
-            vision=vision,
+            profile=_profile(args),
         )
     except ValueError as error:
         raise UserError(str(error)) from None
     return session_configs(base, args.sessions)
+
+
+def _profile(args: argparse.Namespace) -> RobotProfile:
+    """The named profile with any vision flag given in place of its own value."""
+    profile = PROFILES[args.profile]
+    changes: dict[str, Any] = {}
+    if args.vision_fps is not None:
+        changes["vision_fps"] = args.vision_fps
+    if args.vision_noise_mm is not None:
+        changes["vision_noise_m"] = args.vision_noise_mm / 1000.0
+    if args.vision_heading_noise_mrad is not None:
+        changes["vision_heading_noise_rad"] = args.vision_heading_noise_mrad / 1000.0
+    if args.vision_latency_ms is not None:
+        changes["vision_latency_ms"] = args.vision_latency_ms
+    profile = replace(profile, **changes)
+    # The vision limits are VisionConfig's; building it checks them with its own message.
+    profile.match_config()
+    return profile
 
 
 def run(args: argparse.Namespace) -> int:

@@ -24,6 +24,7 @@ from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings, load_settings
 from server.errors import UserError
 from server.sim.opponents import LAYOUTS
+from server.sim.profile import PROFILE_NAMES
 
 SEND_BUFFER_BYTES = 32 * 1024
 GRACEFUL_S = 0.25
@@ -49,6 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--initial", default=None, metavar="FILE.json", help="start world for ids")
     parser.add_argument("--opponents", default=None, choices=LAYOUTS, help="simulated opposition")
     parser.add_argument("--seed", type=int, default=None, help="simulator seed")
+    parser.add_argument(
+        "--profile", default=None, choices=PROFILE_NAMES, help="simulated robots (modern)"
+    )
     parser.add_argument(
         "--presets", default=None, metavar="DIR", help="parameter presets folder (presets)"
     )
@@ -119,6 +123,7 @@ def run(args: argparse.Namespace) -> int:
         initial=None if args.initial is None else Path(args.initial),
         opponents=args.opponents,
         seed=args.seed,
+        profile=args.profile,
         presets=None if args.presets is None else Path(args.presets),
         calibrations=None if args.calibrations is None else Path(args.calibrations),
         viser_port=args.viser_port,

@@ -52,6 +52,7 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         calibration=settings.calibration,
         opponents=settings.opponents,
         seed=settings.seed,
+        profile=settings.profile,
     )
     try:
         sim = source if isinstance(source, SimSource) else None

@@ -20,6 +20,8 @@ from server.sim.opponents import LAYOUTS
 ENV_PREFIX = "MAPS_CONSOLE_"
 Opponents = Literal[LAYOUTS]  # type: ignore[valid-type]
 """A simulated opposition preset (``server.sim.opponents``)."""
+Profile = Literal["modern", "rr98"]
+"""A simulated robot profile (``server.sim.profile.PROFILES``)."""
 SIM = "sim"
 
 
@@ -44,6 +46,8 @@ class ConsoleSettings(BaseSettings):
     calibration: Path | None = None
     initial: Path | None = None
     opponents: Opponents = "stationary"
+    profile: Profile = "modern"
+    """The simulated robots (``server.sim.profile``): modern, or rr98 (the paper's)."""
     seed: int = Field(0, ge=0)
     stale_after_ms: float = Field(250.0, gt=0, le=10_000)
     fresh_frames_to_resume: int = Field(5, ge=1, le=1000)

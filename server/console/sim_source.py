@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -17,9 +18,10 @@ from server.console.ticks import SimStatus
 from server.errors import UserError
 from server.radio.pipe import PipeLink
 from server.sim.camera import SimCamera
-from server.sim.engine import MatchConfig
+from server.sim.engine import RadioConfig
 from server.sim.live import Simulator
 from server.sim.opponents import LAYOUTS
+from server.sim.profile import PROFILES
 from server.vision.calibration import Calibration
 from server.vision.sources import CapturedFrame
 from server.world import WorldState
@@ -35,9 +37,19 @@ class SimSource:
     paced = True
     name = "sim"
 
-    def __init__(self, *, fps: float = 60.0, opponents: str = "stationary", seed: int = 0) -> None:
+    def __init__(
+        self,
+        *,
+        fps: float = 60.0,
+        opponents: str = "stationary",
+        seed: int = 0,
+        profile: str = "modern",
+    ) -> None:
         if opponents not in LAYOUTS:
             raise UserError(f"opponents {opponents!r}: choose from {', '.join(LAYOUTS)}")
+        if profile not in PROFILES:
+            raise UserError(f"profile {profile!r}: choose from {', '.join(PROFILES)}")
+        self.profile = PROFILES[profile]
         self.fps = fps
         self.camera = SimCamera()
         self.rng = np.random.default_rng(seed)
@@ -53,7 +65,9 @@ class SimSource:
         self._events_seen = 0
 
     def _simulator(self) -> Simulator:
-        config = MatchConfig(opponents=self.opponents)
+        # The profile's robots and firmware; vision and the radio are the console's own here
+        # (the camera at --fps, the radio link's pacing).
+        config = replace(self.profile.match_config(self.opponents), radio=RadioConfig())
         return Simulator(config, external_radio=True, seed=self.seed, on_restart=self._restarted)
 
     def _restarted(self) -> None:

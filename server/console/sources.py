@@ -118,11 +118,12 @@ def open_source(
     fps: float = 60.0,
     calibration: Path | None = None,
     opponents: str = "stationary",
+    profile: str = "modern",
     seed: int = 0,
 ) -> tuple[LoopSource, Calibration]:
     """The source for ``spec`` and the calibration its frames need."""
     if spec.kind == "sim":
-        sim = SimSource(fps=fps, opponents=opponents, seed=seed)
+        sim = SimSource(fps=fps, opponents=opponents, seed=seed, profile=profile)
         return sim, sim.calibration()
     if calibration is None:
         raise UserError(f"--source {spec}: needs --calibration FILE.json for this camera")

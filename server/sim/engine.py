@@ -18,6 +18,7 @@ import numpy as np
 
 from server.radio.decoder import FrameDecoder
 from server.radio.frame import RadioFrame, encode, frame_from_plan, halt_frame
+from server.radio.link import wire_time_ns
 from server.sim.firmware import Firmware, FirmwareConfig
 from server.sim.metrics import Metrics
 from server.sim.opponents import BLOCK_LAYOUTS, CHASER_KICKOFF, LAYOUTS, ChaserTeam
@@ -47,13 +48,17 @@ class _Truth(NamedTuple):
 
 @dataclass(frozen=True, slots=True)
 class VisionConfig:
-    """Ground-truth vision with Gaussian noise and a latency (rounded to whole frames)."""
+    """Ground-truth vision with Gaussian noise and a latency (rounded to whole frames), at
+    ``fps`` frames a second (each frame at the first physics step at or after its time)."""
 
     noise_m: float = 0.002
     heading_noise_rad: float = 0.02
     latency_ms: float = 40.0
+    fps: float = 25.0
 
     def __post_init__(self) -> None:
+        if not (isinstance(self.fps, int | float) and 1.0 <= self.fps <= 100.0):
+            raise ValueError(f"vision fps must be in [1, 100], got {self.fps!r}")
         for name in ("noise_m", "heading_noise_rad", "latency_ms"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
@@ -63,15 +68,26 @@ class VisionConfig:
 
 
 @dataclass(frozen=True, slots=True)
+class RadioConfig:
+    """The host-to-robot radio: ``baud`` 0 delivers each frame at once; otherwise a frame
+    takes its bytes x 10 bits / baud on the air (8N1), and while the air is busy only the
+    newest plan waits to go (as ``server.radio.link.SerialLink`` sends)."""
+
+    baud: int = 0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.baud, bool) or not isinstance(self.baud, int) or self.baud < 0:
+            raise ValueError(f"radio baud must be an integer >= 0, got {self.baud!r}")
+
+
+@dataclass(frozen=True, slots=True)
 class MatchConfig:
     opponents: str = "stationary"
     vision: VisionConfig = field(default_factory=VisionConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     firmware: FirmwareConfig = field(default_factory=FirmwareConfig)
     referee: RefereeConfig = field(default_factory=RefereeConfig)
-    frame_every_steps: int = 4
-    """Vision, planning and one radio frame every 4 physics steps: 25 Hz at 100 Hz, the
-    paper's refined vision rate (§2.2)."""
+    radio: RadioConfig = field(default_factory=RadioConfig)
     control_every_steps: int = 4
     """The firmware's control loop every 4 physics steps: 25 Hz, once per radio frame; the
     physics' drive joints hold the wheel speeds in between (the robots' servo loops)."""
@@ -80,10 +96,9 @@ class MatchConfig:
     def __post_init__(self) -> None:
         if self.opponents not in LAYOUTS:
             raise ValueError(f"unknown opponents {self.opponents!r}; choose from {list(LAYOUTS)}")
-        for name in ("frame_every_steps", "control_every_steps"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 100:
-                raise ValueError(f"{name} must be an integer in [1, 100], got {value!r}")
+        value = self.control_every_steps
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 100:
+            raise ValueError(f"control_every_steps must be an integer in [1, 100], got {value!r}")
 
 
 class Match:
@@ -100,6 +115,14 @@ class Match:
         self.metrics = Metrics(len(HOME_KICKOFF), control_radius_m=0.15)
         self.decoder = FrameDecoder()
         self.dt_ns = round(cfg.physics.dt_s * 1e9)
+        self.frame_ns = round(1e9 / cfg.vision.fps)
+        self._next_frame_ns = 0
+        self.frames_seen = 0
+        """Vision frames so far; ``frames_sent`` counts radio frames that reached the robots."""
+        self.frames_sent = 0
+        self._air_free_ns = 0
+        self._in_flight: tuple[int, bytes] | None = None
+        self._waiting: tuple[int, bytes] | None = None
         self.step_index = 0
         self.now_ns = 0
         self.hold_s = 0.0
@@ -161,8 +184,11 @@ class Match:
     def step(self) -> None:
         """One physics step, with the vision/plan/radio and firmware ticks that fall on it."""
         cfg = self.config
-        if self.step_index % cfg.frame_every_steps == 0:
+        if self.now_ns >= self._next_frame_ns:
+            self._next_frame_ns += self.frame_ns
             self._frame_tick()
+        if self._in_flight is not None or self._waiting is not None:
+            self._radio_tick()
         if self.step_index % cfg.control_every_steps == 0:
             self._control_tick()
         self.physics.step()
@@ -239,14 +265,14 @@ class Match:
             draws *= (vision.noise_m, vision.noise_m, vision.heading_noise_rad)
             noise = draws.tolist()
         world = self._world(truth, noise)
-        frame_ms = 1000.0 * self.config.physics.dt_s * self.config.frame_every_steps
-        delay = round(vision.latency_ms / frame_ms)
+        delay = round(vision.latency_ms * 1e6 / self.frame_ns)
         self._seen.append(world)
         while len(self._seen) > delay + 1:
             self._seen.popleft()
         return self._seen[0]
 
     def _frame_tick(self) -> None:
+        self.frames_seen += 1
         truth = self._capture()
         world = self._seen_world(truth)
         t_ms = self.now_ns // 1_000_000
@@ -258,7 +284,7 @@ class Match:
                 plan = self.plan_fn(world)
                 self.last_plan = plan
                 frame = frame_from_plan(plan, world, seq=self.seq, t_ms=t_ms)
-            self.receive_bytes(encode(frame))
+            self.send_bytes(encode(frame))
         if self.chaser is not None:
             poses = [self.physics.opponent_pose(i) for i in range(len(self.physics.opponents))]
             home_xy = [(r.x_m, r.y_m) for r in world.home]
@@ -272,6 +298,29 @@ class Match:
                 fw.receive(opp_frame, self.now_ns)
         if self.hold_s <= 0.0:
             self._sample(truth)
+
+    def send_bytes(self, data: bytes) -> None:
+        """The host's radio: at once without a baud rate, else on the air in its frame time."""
+        if self.config.radio.baud == 0:
+            self.frames_sent += 1
+            self.receive_bytes(data)
+            return
+        self._waiting = (self.now_ns, data)
+        self._radio_tick()
+
+    def _radio_tick(self) -> None:
+        """Deliver the frame whose last byte has arrived; put the newest waiting one on air."""
+        if self._in_flight is not None and self.now_ns >= self._in_flight[0]:
+            data = self._in_flight[1]
+            self._in_flight = None
+            self.frames_sent += 1
+            self.receive_bytes(data)
+        if self._waiting is not None and self.now_ns >= self._air_free_ns:
+            (made_ns, data), self._waiting = self._waiting, None
+            # Back to back while frames wait: the air is free again at the previous last byte.
+            start_ns = max(self._air_free_ns, made_ns)
+            self._air_free_ns = start_ns + wire_time_ns(len(data), self.config.radio.baud)
+            self._in_flight = (self._air_free_ns, data)
 
     def receive_bytes(self, data: bytes) -> None:
         """Radio bytes arriving at the robots (the simulator's end of the radio link)."""
@@ -305,7 +354,7 @@ class Match:
             self.kicks_on_goal += 1
 
     def _sample(self, truth: _Truth) -> None:
-        frame_s = self.config.physics.dt_s * self.config.frame_every_steps
+        frame_s = self.frame_ns / 1e9
         self.metrics.sample(
             self.referee.clock_s,
             frame_s,

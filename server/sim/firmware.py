@@ -8,6 +8,7 @@ robot dead-reckons from its own wheel commands; with no valid frame for 300 ms i
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,7 +40,18 @@ class FirmwareConfig:
     robot_front_m: float = 0.075
     """Centre to front face (the kicker)."""
     avoid_radius_m: float = 0.08
-    """The circle each robot counts as for avoidance (own and others')."""
+    """The circle each robot counts as for avoidance (its own, and others' unless set below)."""
+    teammate_radius_m: float | None = None
+    """The circle each team-mate counts as (None: ``avoid_radius_m``); the gap the navigation
+    keeps between faces is this plus ``avoid_radius_m`` less a robot's width."""
+    opponent_radius_m: float | None = None
+    """The same for opponents and blocks."""
+    kicker: bool = True
+    pose_delay_ns: int = 0
+    """How old the firmware takes a frame's vision pose to be (0: current). Above 0 it applies
+    the pose as a correction of its dead-reckoned pose of that age and keeps the wheel motion
+    since, the way encoder odometry bridges vision and radio latency."""
+    """False: no kicker (RoboRoos '98); the charge through the ball is the kick."""
     clearance_m: float = 0.04
     lookahead_m: float = 0.35
     arrive_tolerance_m: float = 0.025
@@ -112,6 +124,13 @@ class Firmware:
         self.robot_id = robot_id
         self.config = config
         self._nav_args = _navigation_args(config)
+        own = config.avoid_radius_m
+        self._teammate_radius_m = (
+            own if config.teammate_radius_m is None else config.teammate_radius_m
+        )
+        self._opponent_radius_m = (
+            own if config.opponent_radius_m is None else config.opponent_radius_m
+        )
         self._command = Command.HALT
         self._target = (0.0, 0.0)
         self._goto_target = (0.0, 0.0)
@@ -122,6 +141,9 @@ class Firmware:
         self._update_ns: int | None = None
         """When ``update`` last ran: dead reckoning and the ramps integrate from there."""
         self._pose: tuple[float, float, float] | None = None
+        self._history: deque[tuple[int, float, float, float]] = deque()
+        """Odometry poses by time, for ``pose_delay_ns`` (empty when that is 0)."""
+        self._odometry = (0.0, 0.0, 0.0)
         self._v_mps = 0.0
         self._w_rad_s = 0.0
         self._wants_motion = False
@@ -148,11 +170,11 @@ class Firmware:
         self._halt_all = frame.halt_all
         self._update_ball(frame, now_ns)
         entry = frame.entry(self.robot_id)
-        r = self.config.avoid_radius_m
+        r, ro = self._teammate_radius_m, self._opponent_radius_m
         obstacles = [
             (e.x_mm * 0.001, e.y_mm * 0.001, r) for e in frame.robots if e.id != self.robot_id
         ]
-        obstacles += [(x * 0.001, y * 0.001, r) for x, y in frame.opponents_mm]
+        obstacles += [(x * 0.001, y * 0.001, ro) for x, y in frame.opponents_mm]
         self._obstacles = np.array(obstacles, dtype=np.float64) if obstacles else _NO_OBSTACLES
         if entry is None:
             return
@@ -160,9 +182,32 @@ class Firmware:
         self._target = (entry.target_x_mm / 1000.0, entry.target_y_mm / 1000.0)
         self._goto_target = self._clamp_target(*self._target)
         # Vision's pose replaces the dead-reckoned one (the paper's correction of odometry).
-        self._pose = (entry.x_mm / 1000.0, entry.y_mm / 1000.0, entry.theta_mrad / 1000.0)
+        seen = (entry.x_mm / 1000.0, entry.y_mm / 1000.0, entry.theta_mrad / 1000.0)
+        self._pose = self._corrected(seen, now_ns) if self.config.pose_delay_ns else seen
         self._last_valid_ns = now_ns
         self._check_stall(now_ns)
+
+    def _corrected(
+        self, seen: tuple[float, float, float], now_ns: int
+    ) -> tuple[float, float, float]:
+        """The vision pose moved on by the odometry since it was taken (``pose_delay_ns`` ago)."""
+        then_ns = now_ns - self.config.pose_delay_ns
+        history = self._history
+        while len(history) > 1 and history[1][0] <= then_ns:
+            history.popleft()
+        if not history or history[0][0] > then_ns:
+            return seen
+        _, ox, oy, oth = history[0]
+        x, y, th = self._odometry
+        # The motion since then, in the old pose's frame, replayed from the seen pose.
+        c, s = math.cos(oth), math.sin(oth)
+        fx, fy = c * (x - ox) + s * (y - oy), -s * (x - ox) + c * (y - oy)
+        c2, s2 = math.cos(seen[2]), math.sin(seen[2])
+        return (
+            seen[0] + c2 * fx - s2 * fy,
+            seen[1] + s2 * fx + c2 * fy,
+            wrap_angle(seen[2] + th - oth),
+        )
 
     def _check_stall(self, now_ns: int) -> None:
         """Stall detection: asked to move for 2.5 s, vision shows no progress: back off briefly.
@@ -232,7 +277,8 @@ class Firmware:
     def ball_estimate(self, now_ns: int) -> tuple[float, float]:
         if self._ball is None:
             return (0.0, 0.0)
-        dt_s = min(max((now_ns - self._ball_seen_ns) / 1e9, 0.0), 0.3)
+        age_ns = now_ns - self._ball_seen_ns + self.config.pose_delay_ns
+        dt_s = min(max(age_ns / 1e9, 0.0), 0.3 + self.config.pose_delay_ns / 1e9)
         return (self._ball[0] + self._ball_v[0] * dt_s, self._ball[1] + self._ball_v[1] * dt_s)
 
     # --- the motor side ----------------------------------------------------------------------
@@ -252,6 +298,18 @@ class Firmware:
                 y + self._v_mps * math.sin(mid) * dt_s,
                 wrap_angle(th + self._w_rad_s * dt_s),
             )
+        if cfg.pose_delay_ns:
+            # Odometry alone, never corrected, so "the motion since" holds no past correction.
+            x, y, th = self._odometry
+            mid = th + 0.5 * self._w_rad_s * dt_s
+            self._odometry = (
+                x + self._v_mps * math.cos(mid) * dt_s,
+                y + self._v_mps * math.sin(mid) * dt_s,
+                wrap_angle(th + self._w_rad_s * dt_s),
+            )
+            self._history.append((now_ns, *self._odometry))
+            if len(self._history) > 64:
+                self._history.popleft()
         command = self.active_command
         v_des, w_des, kick = 0.0, 0.0, False
         self._kick_speed = None
@@ -374,7 +432,8 @@ class Firmware:
             ahead = (bx - x) * math.cos(th) + (by - y) * math.sin(th)
             side = -(bx - x) * math.sin(th) + (by - y) * math.cos(th)
             kick = (
-                ahead <= contact + cfg.kick_reach_m + 0.01
+                cfg.kicker
+                and ahead <= contact + cfg.kick_reach_m + 0.01
                 and abs(side) < 0.04
                 and heading_err < 0.2
             )

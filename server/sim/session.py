@@ -11,7 +11,7 @@ import multiprocessing
 import statistics
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -21,6 +21,7 @@ from server.maps.params import DEFAULT_PARAMS, Params
 from server.maps.planner import Planner
 from server.sim.engine import Match, MatchConfig, VisionConfig
 from server.sim.opponents import LAYOUTS
+from server.sim.profile import MODERN, RobotProfile
 
 METRICS: tuple[str, ...] = (
     "goals_for",
@@ -43,7 +44,10 @@ class SessionConfig:
     opponents: str = "stationary"
     minutes: float = 5.0
     seed: int = 0
-    vision: VisionConfig = field(default_factory=VisionConfig)
+    profile: RobotProfile = MODERN
+    """The robots, their vision and radio (``server.sim.profile``)."""
+    vision: VisionConfig | None = None
+    """Vision overriding the profile's (None: the profile's)."""
     params: Params = DEFAULT_PARAMS
     """The planner's parameters (coordination on only)."""
 
@@ -57,12 +61,20 @@ class SessionConfig:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
 
+    def match_config(self) -> MatchConfig:
+        """The profile's match against these opponents, with the vision override if any."""
+        config = self.profile.match_config(self.opponents)
+        return config if self.vision is None else replace(config, vision=self.vision)
+
     def describe(self) -> dict[str, Any]:
+        match = self.match_config()
         return {
             "coordination": "on" if self.coordination else "off",
             "opponents": self.opponents,
             "minutes": self.minutes,
-            "vision": {"source": "truth", **asdict(self.vision)},
+            "profile": self.profile.name,
+            "vision": {"source": "truth", **asdict(match.vision)},
+            "radio": asdict(match.radio),
             "params_changed": self.params.changed(),
         }
 
@@ -70,7 +82,7 @@ class SessionConfig:
 def build_match(config: SessionConfig) -> Match:
     """The match a session plays, with the planner (coordination on) or the control arm."""
     rng = np.random.default_rng(config.seed)
-    match_config = MatchConfig(opponents=config.opponents, vision=config.vision)
+    match_config = config.match_config()
     if not config.coordination:
         return Match(match_config, control_arm_plan, rng)
     planner = Planner(config.params)
