@@ -273,7 +273,7 @@ def render(
         f"- This run: {2 * len(on)} sessions of {args.minutes:g} min on {args.workers} worker(s) "
         f"took {wall_s:.0f} s wall (target for 2 x 30 x 5 min: at most 300 s on 2 cores).",
         f"- One core, 5v5 (MAPS against the blocks), ground-truth vision: "
-        f"{realtime['realtime_factor']:.0f}x real time (target at least 100x); the bare pymunk "
+        f"{realtime['realtime_factor']:.0f}x real time (target at least 150x); the bare pymunk "
         f"stepping of the same bodies runs at {realtime['floor_factor']:.0f}x.",
         "",
     ]

@@ -11,9 +11,12 @@ import time
 
 from server.benchmarks.harness import Case
 from server.sim.engine import Match
+from server.sim.profile import PROFILES
 from server.sim.session import SessionConfig, build_match, run_sessions, session_configs
 
-REALTIME_TARGET = 100.0
+REALTIME_TARGET = 150.0
+"""5v5 against the blocks, either profile, one core (issue 15)."""
+CHASER_TARGET = 100.0
 EXPERIMENT_TARGET_S = 300.0
 
 
@@ -39,7 +42,9 @@ def _bare_physics_us(match: Match, sim_s: float) -> float:
     return (time.perf_counter() - start) / sim_s * 1e6
 
 
-def _realtime_case(name: str, config: SessionConfig, sim_s: float) -> Case:
+def _realtime_case(
+    name: str, config: SessionConfig, sim_s: float, target: float = REALTIME_TARGET
+) -> Case:
     match = build_match(config)
     match.run_until(1.0)  # warm up: numba kernels, caches
     samples = [_per_sim_second_us(match, sim_s) for _ in range(3)]
@@ -50,7 +55,7 @@ def _realtime_case(name: str, config: SessionConfig, sim_s: float) -> Case:
         median_us=median,
         baseline="bare pymunk stepping of the same bodies, per simulated second",
         baseline_median_us=floor,
-        target_us=1e6 / REALTIME_TARGET,
+        target_us=1e6 / target,
         extra={"realtime_factor": round(1e6 / median, 1), "unit": "per simulated second"},
     )
 
@@ -58,16 +63,16 @@ def _realtime_case(name: str, config: SessionConfig, sim_s: float) -> Case:
 def _experiment_case() -> Case:
     workers = min(2, os.cpu_count() or 1)
     configs = []
-    for coordination in (True, False):
-        configs += session_configs(
-            SessionConfig(coordination=coordination, minutes=5.0, seed=0), 30
-        )
+    for profile in PROFILES.values():
+        for coordination in (True, False):
+            base = SessionConfig(coordination=coordination, minutes=5.0, seed=0, profile=profile)
+            configs += session_configs(base, 30)
     start = time.perf_counter()
     run_sessions(configs, workers=workers)
     wall_s = time.perf_counter() - start
     sim_s = sum(c.minutes * 60.0 for c in configs)
     return Case(
-        name="sim experiment 2 arms x 30 sessions x 5 min",
+        name="sim experiment 2 profiles x 2 arms x 30 sessions x 5 min",
         median_us=wall_s * 1e6,
         baseline="the simulated time itself (real time)",
         baseline_median_us=sim_s * 1e6,
@@ -82,23 +87,26 @@ def _experiment_case() -> Case:
 
 def cases(quick: bool) -> list[Case]:
     sim_s = 5.0 if quick else 30.0
-    out = [
-        _realtime_case(
-            "sim 5v5 truth realtime-factor (MAPS vs blocks)",
-            SessionConfig(coordination=True, opponents="stationary"),
-            sim_s,
-        ),
-        _realtime_case(
-            "sim 5v5 truth realtime-factor (control arm vs blocks)",
-            SessionConfig(coordination=False, opponents="stationary"),
-            sim_s,
-        ),
-        _realtime_case(
-            "sim 5v5 truth realtime-factor (MAPS vs chaser team)",
-            SessionConfig(coordination=True, opponents="chaser"),
-            sim_s,
-        ),
-    ]
+    out = []
+    for name, profile in PROFILES.items():
+        out += [
+            _realtime_case(
+                f"sim 5v5 truth realtime-factor {name} (MAPS vs blocks)",
+                SessionConfig(coordination=True, opponents="stationary", profile=profile),
+                sim_s,
+            ),
+            _realtime_case(
+                f"sim 5v5 truth realtime-factor {name} (control arm vs blocks)",
+                SessionConfig(coordination=False, opponents="stationary", profile=profile),
+                sim_s,
+            ),
+            _realtime_case(
+                f"sim 5v5 truth realtime-factor {name} (MAPS vs chaser team)",
+                SessionConfig(coordination=True, opponents="chaser", profile=profile),
+                sim_s,
+                CHASER_TARGET,
+            ),
+        ]
     if not quick:
         out.append(_experiment_case())
     return out
