@@ -69,6 +69,8 @@ def test_match_cli_json_through_a_pool_equals_in_process_runs() -> None:
         (("--minutes", "nan"), "--minutes"),
         (("--opponents", "wood"), "--opponents"),
         (("--vision-latency-ms", "5000"), "latency"),
+        (("--profile", "rr98", "--vision-fps", "0"), "vision_fps"),
+        (("--profile", "rr97"), "--profile"),
     ],
 )
 def test_match_cli_bad_input_is_one_clear_line(args: tuple[str, ...], needle: str) -> None:
@@ -77,6 +79,15 @@ def test_match_cli_bad_input_is_one_clear_line(args: tuple[str, ...], needle: st
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0]
     assert "Traceback" not in done.stderr
+
+
+def test_match_cli_profile_sets_the_robots_vision_and_radio() -> None:
+    done = _cli("--profile", "rr98", "--vision-fps", "6", "--minutes", "0.1", "--json")
+    assert done.returncode == 0, done.stderr
+    config = json.loads(done.stdout)["config"]
+    assert config["profile"] == "rr98"
+    assert config["vision"]["fps"] == 6.0
+    assert config["radio"]["baud"] == 9600
 
 
 @pytest.mark.slow
