@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import re
+from typing import get_args
 
 import pytest
 
-from server.console.settings import load_settings
+from server.console.settings import Profile, load_settings
+from server.console.sim_source import SimSource
 from server.errors import UserError
+from server.sim.profile import PROFILE_NAMES
 
 
 @pytest.mark.parametrize(
@@ -17,6 +20,7 @@ from server.errors import UserError
         ("MAPS_CONSOLE_SOURCE", "camera:front", "device number"),
         ("MAPS_CONSOLE_RADIO", "Sim", "radio (MAPS_CONSOLE_RADIO): expected sim, a serial device"),
         ("MAPS_CONSOLE_OPPONENTS", "nobody", "opponents (MAPS_CONSOLE_OPPONENTS): Input should be"),
+        ("MAPS_CONSOLE_PROFILE", "rr99", "profile (MAPS_CONSOLE_PROFILE): Input should be"),
     ],
 )
 def test_a_value_outside_a_closed_set_is_named(
@@ -36,3 +40,15 @@ def test_the_radio_is_sim_a_device_or_a_url(radio: str) -> None:
 @pytest.mark.parametrize("source", ["sim", "camera:0", "video:match.mp4", "frames:stills"])
 def test_every_source_kind_is_taken(source: str) -> None:
     assert load_settings(source=source).source == source
+
+
+def test_serve_profile_picks_the_simulated_robots() -> None:
+    assert get_args(Profile) == PROFILE_NAMES
+    assert load_settings().profile == "modern"
+    source = SimSource(profile=load_settings(profile="rr98").profile)
+    try:
+        firmware = source.simulator.match.firmware[2].config
+        assert not firmware.kicker
+        assert firmware.teammate_radius_m is not None and firmware.teammate_radius_m > 0.2
+    finally:
+        source.close()
