@@ -291,22 +291,10 @@ class Firmware:
         self._update_ns = now_ns
         self._now_ns = max(self._now_ns, now_ns)
         if self._pose is not None and dt_s > 0.0:
-            x, y, th = self._pose
-            mid = th + 0.5 * self._w_rad_s * dt_s
-            self._pose = (
-                x + self._v_mps * math.cos(mid) * dt_s,
-                y + self._v_mps * math.sin(mid) * dt_s,
-                wrap_angle(th + self._w_rad_s * dt_s),
-            )
+            self._pose = self._dead_reckoned(self._pose, dt_s)
         if cfg.pose_delay_ns:
             # Odometry alone, never corrected, so "the motion since" holds no past correction.
-            x, y, th = self._odometry
-            mid = th + 0.5 * self._w_rad_s * dt_s
-            self._odometry = (
-                x + self._v_mps * math.cos(mid) * dt_s,
-                y + self._v_mps * math.sin(mid) * dt_s,
-                wrap_angle(th + self._w_rad_s * dt_s),
-            )
+            self._odometry = self._dead_reckoned(self._odometry, dt_s)
             self._history.append((now_ns, *self._odometry))
             if len(self._history) > 64:
                 self._history.popleft()
@@ -331,6 +319,18 @@ class Firmware:
         self._w_rad_s += min(max(w_des - self._w_rad_s, -dw), dw)
         half = 0.5 * self._w_rad_s * cfg.wheel_track_m
         return WheelCommand(self._v_mps - half, self._v_mps + half, kick, self._kick_speed)
+
+    def _dead_reckoned(
+        self, pose: tuple[float, float, float], dt_s: float
+    ) -> tuple[float, float, float]:
+        """``pose`` moved on by the wheel speeds held for ``dt_s`` (midpoint heading)."""
+        x, y, th = pose
+        mid = th + 0.5 * self._w_rad_s * dt_s
+        return (
+            x + self._v_mps * math.cos(mid) * dt_s,
+            y + self._v_mps * math.sin(mid) * dt_s,
+            wrap_angle(th + self._w_rad_s * dt_s),
+        )
 
     def _clamp_target(self, x_m: float, y_m: float) -> tuple[float, float]:
         cfg, fld = self.config, self.config.field
