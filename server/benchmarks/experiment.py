@@ -20,6 +20,7 @@ from typing import Any
 
 from scipy import stats
 
+from server.benchmarks import profiles
 from server.benchmarks.failure_experiment import END as FAILURES_END
 from server.benchmarks.failure_experiment import START as FAILURES_START
 from server.benchmarks.sim import _realtime_case
@@ -144,11 +145,13 @@ def kick_target_evidence(sessions: int, minutes: float) -> dict[str, float]:
     distances = []
     for seed in range(sessions):
         match = build_match(SessionConfig(coordination=True, minutes=minutes, seed=seed))
+        frames = match.frames_seen
         while match.referee.clock_s < minutes * 60.0:
             match.step()
             plan = match.last_plan
-            if match.step_index % match.config.frame_every_steps != 1 or plan is None:
+            if match.frames_seen == frames or plan is None:
                 continue
+            frames = match.frames_seen
             if match.hold_s > 0:
                 continue
             samples += 1
@@ -272,7 +275,7 @@ def render(
         f"- This run: {2 * len(on)} sessions of {args.minutes:g} min on {args.workers} worker(s) "
         f"took {wall_s:.0f} s wall (target for 2 x 30 x 5 min: at most 300 s on 2 cores).",
         f"- One core, 5v5 (MAPS against the blocks), ground-truth vision: "
-        f"{realtime['realtime_factor']:.0f}x real time (target at least 100x); the bare pymunk "
+        f"{realtime['realtime_factor']:.0f}x real time (target at least 150x); the bare pymunk "
         f"stepping of the same bodies runs at {realtime['floor_factor']:.0f}x.",
         "",
     ]
@@ -329,6 +332,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--evidence-sessions", type=int, default=3)
     parser.add_argument("--evidence-minutes", type=float, default=2.0)
     parser.add_argument("--variant-sessions", type=int, default=10)
+    parser.add_argument("--layout-sessions", type=int, default=10)
+    parser.add_argument("--sensitivity-sessions", type=int, default=4)
+    parser.add_argument("--sensitivity-minutes", type=float, default=2.0)
     parser.add_argument("--output", type=Path, default=Path("docs/experiments.md"))
     args = parser.parse_args(argv)
     configs = []
@@ -351,8 +357,22 @@ def main(argv: list[str] | None = None) -> int:
         session_configs(variant_base, min(args.variant_sessions, args.sessions)),
         workers=args.workers,
     )
+    by_profile, sensitivity = profiles.run_all(
+        {"on": on, "off": off},
+        args.sessions,
+        args.layout_sessions,
+        args.minutes,
+        args.sensitivity_sessions,
+        args.sensitivity_minutes,
+        args.workers,
+    )
     args.output.parent.mkdir(parents=True, exist_ok=True)
+    figure = args.output.with_name("experiments-sessions.png")
+    profiles.plot_sessions(by_profile, figure)
     document = render(on, off, args, wall_s, realtime, evidence, variant)
+    document += "\n" + profiles.profile_section(
+        by_profile, sensitivity, args.sensitivity_minutes, figure
+    )
     if args.output.exists():  # keep the section benchmarks.failure_experiment writes
         old = args.output.read_text(encoding="utf-8")
         if FAILURES_START in old and FAILURES_END in old:

@@ -59,6 +59,7 @@ def build_console(settings: ConsoleSettings, hub: Broadcaster | None = None) -> 
         calibration=settings.calibration,
         opponents=settings.opponents,
         seed=settings.seed,
+        profile=settings.profile,
         team=settings.team,
         referee=settings.referee,
         interface=settings.ssl_interface,
