@@ -134,10 +134,14 @@ def test_instant_replay_is_one_key_away_and_live_one_more(
     expect(page.get_by_test_id("connection")).to_have_text("replay")
     page.wait_for_function("document.querySelector('[data-testid=replay-panel]').dataset.seq")
     page.screenshot(path=str(artifacts / "replay-instant.png"))
+    newest_in_backlog = dashboard.console.loop.seq
     page.keyboard.press("i")
     expect(page.get_by_test_id("connection")).to_have_text("live")
     expect(panel).not_to_have_attribute("data-open", "live")
-    seq = int(page.get_by_test_id("frame-seq").inner_text())
-    latest = dashboard.console.loop.seq
-    assert latest - seq < 120  # back on the live frames, not the backlog's
+    # Back on the live frames: the page shows a tick newer than any the backlog held (however
+    # slowly a loaded machine draws, which a bound on the lag would measure instead).
+    page.wait_for_function(
+        "Number(document.querySelector('[data-testid=frame-seq]').textContent)"
+        f" > {newest_in_backlog}"
+    )
     assert not errors, json.dumps(errors)
