@@ -60,7 +60,8 @@ def test_a_stuck_radio_receiver_shows_on_health_and_shutdown_is_not_held_up(
             health = {}
             while time.monotonic() < deadline:
                 health = httpx.get(f"{srv.base_url}/api/health", timeout=10).json()
-                if health["status"] == "degraded":
+                # Vision may be the first reason at start-up: wait for the radio's own.
+                if any("not taking bytes" in reason for reason in health.get("reasons", [])):
                     break
                 time.sleep(0.2)
             code, _, err = srv.terminate()

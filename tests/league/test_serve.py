@@ -134,7 +134,10 @@ def test_serve_plays_on_league_vision_and_obeys_the_referee() -> None:
 
             def robots_seen() -> dict | None:
                 s = state()
-                return s if s and len(s["world"]["home"]) == 2 and s["sent"] else None
+                if not s or len(s["world"]["home"]) != 2 or not s["sent"]:
+                    return None
+                # The geometry packet comes once a second: wait for it, not just the robots.
+                return s if s["world"]["field"]["length_m"] == 9.0 else None
 
             seen = _until(robots_seen)
             world = seen["world"]
