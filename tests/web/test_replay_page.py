@@ -5,6 +5,7 @@ match, instant replay is one key away and live one more."""
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -71,7 +72,8 @@ def test_open_seek_step_jump_to_the_goal_and_see_what_if(
     page.wait_for_function(
         f"Math.abs(Number(document.querySelector('[data-testid=replay-panel]').dataset.t) - {middle}) < 0.02 * {end_ns - start_ns}"
     )
-    assert f"rec={name}" in page.url  # the link holds the recording and the time
+    # The link holds the recording and the time (written 200 ms after the cursor settles).
+    page.wait_for_url(re.compile(f"rec={re.escape(name)}"))
 
     # Step one frame forward with the arrow key, and back with the button.
     here = _seq(page)
