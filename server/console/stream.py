@@ -21,10 +21,11 @@ from server.maps.planner import FieldId
 
 MAX_SUBSCRIPTIONS = 8
 """Field keys one client may hold."""
-MAX_WORKING_FIELDS = 4
+MAX_WORKING_FIELDS = 8
 """Distinct working fields (``kick_to``, ``attack_goto/3``, ...) inspected for all viewers
-together: each costs the loop one reference computation a tick (tens of microseconds), so the
-total is bounded, not the count of viewers. A key of a field already inspected costs nothing."""
+together, enough for the dashboard's six overlays and the 3D view's one: each costs the loop one
+reference computation a tick (tens of microseconds), so the total is bounded, not the count of
+viewers. A key of a field already inspected costs nothing."""
 
 
 def accept_keys(keys: list[object]) -> tuple[list[str], dict[str, str]]:
