@@ -38,6 +38,11 @@ class FieldSpec:
     goal_depth_m: float = 0.18
     nx: int = 30
     ny: int = 16
+    defence_depth_m: float = 0.0
+    """The defence area in front of each goal (a league geometry's penalty area): its depth from
+    the goal line and its width; 0 when the field does not say (the '98 field: the planner's own
+    goal area parameters hold)."""
+    defence_width_m: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("length_m", "width_m", "goal_width_m", "goal_depth_m"):
@@ -53,12 +58,32 @@ class FieldSpec:
                 f"field.goal_width_m ({self.goal_width_m}) must be less than width_m "
                 f"({self.width_m})"
             )
+        self._check_defence_area()
         for name in ("nx", "ny"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f"field.{name} must be an integer, got {value!r}")
             if not 2 <= value <= MAX_CELLS_PER_AXIS:
                 raise ValueError(f"field.{name} must be in [2, {MAX_CELLS_PER_AXIS}], got {value}")
+
+    def _check_defence_area(self) -> None:
+        for name in ("defence_depth_m", "defence_width_m"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(f"field.{name} must be a number, got {value!r}")
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f"field.{name} must be a finite number >= 0, got {value!r}")
+        if (self.defence_depth_m > 0) != (self.defence_width_m > 0):
+            raise ValueError("field.defence_depth_m and defence_width_m are given together")
+        if self.defence_depth_m >= self.half_length_m or self.defence_width_m > self.width_m:
+            raise ValueError(
+                f"field: a defence area of {self.defence_depth_m} x {self.defence_width_m} m "
+                f"does not fit a {self.length_m} x {self.width_m} m field"
+            )
+
+    @property
+    def has_defence_area(self) -> bool:
+        return self.defence_depth_m > 0
 
     @property
     def half_length_m(self) -> float:

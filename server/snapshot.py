@@ -17,7 +17,16 @@ from server.maps.params import ParamError, Params
 from server.textfile import parse_json, read_text_file, shown
 from server.world import MAX_PER_SIDE, Ball, HomeRobot, Opponent, Plan, Role, WorldState
 
-FIELD_KEYS = ("length_m", "width_m", "goal_width_m", "goal_depth_m", "nx", "ny")
+FIELD_KEYS = (
+    "length_m",
+    "width_m",
+    "goal_width_m",
+    "goal_depth_m",
+    "nx",
+    "ny",
+    "defence_depth_m",
+    "defence_width_m",
+)
 BALL_MARGIN_M = 0.03
 """Tracking noise may put the ball a little beyond a wall; further out is an error."""
 

@@ -96,6 +96,10 @@ class LeagueControls(Protocol):
         """The referee's changes (kind, detail) since the last call."""
         ...
 
+    def health(self) -> dict[str, object]:
+        """Message counts and tracking, as ``schemas.LeagueHealth`` has them."""
+        ...
+
 
 class WorldOut(Protocol):
     """Somewhere each tick's world goes besides the robots (``--ssl-out``)."""

@@ -43,6 +43,33 @@ class RecorderHealth(BaseModel):
     """Why the recording stopped (a full disk, a read-only or lost folder); the match goes on."""
 
 
+class MessageCounts(BaseModel):
+    """What a league receiver made of its datagrams."""
+
+    received: int
+    decoded: int
+    dropped: dict[str, int]
+    """Datagrams dropped, by reason (``corrupt``, ``missing_fields``, ``empty``,
+    ``bad_geometry``)."""
+    last_error: str | None
+
+
+class LeagueHealth(BaseModel):
+    """League vision and the referee (``--source ssl``, docs/league.md)."""
+
+    vision: MessageCounts
+    referee: MessageCounts | None
+    """None without ``--referee``."""
+    tracked_frames: int
+    """Merged camera views the tracker has taken."""
+    cameras: list[int]
+    gate: Literal["halt", "stop", "play"]
+    command: str | None
+    stage: str | None
+    field_from_geometry: bool
+    """Whether the field is the geometry packet's (else the default until one comes)."""
+
+
 class Health(BaseModel):
     status: Literal["ok", "degraded"]
     """``degraded``: vision is stale, the radio link is down, the loop has stopped, or an alarm
@@ -69,6 +96,8 @@ class Health(BaseModel):
     stream_clients: int
     stream_lagging: int
     """Clients more than 2 frames behind: slow readers, getting fewer frames (never a queue)."""
+    league: LeagueHealth | None = None
+    """With league vision: its message counts and tracking; None otherwise."""
 
 
 class StageTiming(BaseModel):
@@ -92,6 +121,9 @@ class FieldInfo(BaseModel):
     goal_depth_m: float
     nx: int
     ny: int
+    defence_depth_m: float = 0.0
+    """The defence area's depth and width (a league geometry's); 0 when the field has none."""
+    defence_width_m: float = 0.0
 
 
 class Point(BaseModel):

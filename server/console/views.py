@@ -91,6 +91,9 @@ def health(console: Console) -> schemas.Health:
         uptime_s=round((time.monotonic_ns() - console.started_ns) / 1e9, 3),
         stream_clients=clients,
         stream_lagging=lagging,
+        league=None
+        if loop.league is None
+        else schemas.LeagueHealth.model_validate(loop.league.health()),
     )
 
 

@@ -96,6 +96,9 @@ def field_spec(geometry: SSL_GeometryData, nx: int = LEAGUE_GRID_NX) -> FieldSpe
     if not (length_m > 0 and width_m > 0):
         raise ValueError(f"geometry: field {size.field_length} x {size.field_width} mm")
     grid_nx, grid_ny = league_grid(length_m, width_m, nx)
+    depth_m, area_width_m = size.penalty_area_depth / MM_PER_M, size.penalty_area_width / MM_PER_M
+    if not (0 < depth_m < length_m / 2 and 0 < area_width_m <= width_m):
+        depth_m = area_width_m = 0.0  # absent or nonsensical: the planner's own goal area
     return FieldSpec(
         length_m,
         width_m,
@@ -103,4 +106,6 @@ def field_spec(geometry: SSL_GeometryData, nx: int = LEAGUE_GRID_NX) -> FieldSpe
         size.goal_depth / MM_PER_M,
         nx=grid_nx,
         ny=grid_ny,
+        defence_depth_m=depth_m,
+        defence_width_m=area_width_m,
     )

@@ -66,6 +66,9 @@ def geometry_packet(field: FieldSpec) -> bytes:
     size.goal_width = round(field.goal_width_m * MM_PER_M)
     size.goal_depth = round(field.goal_depth_m * MM_PER_M)
     size.boundary_width = 0
+    if field.has_defence_area:
+        size.penalty_area_depth = round(field.defence_depth_m * MM_PER_M)
+        size.penalty_area_width = round(field.defence_width_m * MM_PER_M)
     return packet.SerializeToString()
 
 

@@ -124,6 +124,11 @@ class CameraMerger:
         self._latest[frame.camera_id] = (t_ns, frame)
         self._new = True
 
+    @property
+    def cameras(self) -> list[int]:
+        """The ids of every camera heard from."""
+        return sorted(self._latest)
+
     def take(self) -> MergedFrame | None:
         """The merged view, or None when no camera sent anything since the last ``take``."""
         if not self._new:

@@ -112,9 +112,13 @@ class LeagueSource:
         return events
 
     def health(self) -> dict[str, object]:
+        """What came and what the tracker made of it (``/api/health``'s ``league``); read from
+        the web thread, so only counters and copies."""
         return {
             "vision": self.vision.counts.as_dict(),
-            "referee": self.referee_counts.as_dict(),
+            "referee": None if self._referee_rx is None else self.referee_counts.as_dict(),
+            "tracked_frames": self.vision.tracked_frames,
+            "cameras": self.vision.merger.cameras,
             "gate": self.gate.value,
             "command": None if self.referee is None else self.referee.command,
             "stage": None if self.referee is None else self.referee.stage,

@@ -63,6 +63,8 @@ class LeagueVision:
         self.goalie_id: int | None = None
         self.last_frame: CameraFrame | None = None
         self._ids: frozenset[int] = frozenset()
+        self.tracked_frames = 0
+        """Merged views the tracker has taken (one a tick that any camera sent something)."""
 
     @property
     def field(self) -> FieldSpec:
@@ -113,6 +115,7 @@ class LeagueVision:
         if merged is None:
             return None
         status = self.tracker.update(merged.t_ns, detections(merged, self.view))
+        self.tracked_frames += 1
         ids = frozenset(self.tracker.home_ages_ns())
         if ids != self._ids:
             self._ids = ids

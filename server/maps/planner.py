@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 from server.maps.control import decide
+from server.maps.field_scale import field_params
 from server.maps.fields import (
     WorkingField,
     action_selection_field,
@@ -110,6 +111,7 @@ def plan_step(
     """
     start_ns = time.perf_counter_ns()
     memory = memory or _NO_MEMORY
+    params = field_params(params, world.field)  # the field's distances (field_scale.py)
     watches = monitor(world, memory.watches or {}, memory.t_ns, memory.told or {})
     health = {robot_id: watch.health for robot_id, watch in watches.items()}
     penalties, roles, reallocated = None, memory.roles, None
@@ -146,7 +148,7 @@ def plan_step(
     next_memory = PlannerMemory(mode, kicker, watches, world.t_ns, told, roles)
     if inspect:
         planned = world if reallocated is None else _with_roles(world, reallocated)
-        return PlanResult(plan, next_memory, inspect_fields(planned, params, memory, inspect))
+        return PlanResult(plan, next_memory, _inspect(planned, params, memory, inspect))
     return PlanResult(plan, next_memory, None)
 
 
@@ -246,6 +248,13 @@ def inspect_fields(
     Each field costs tens of microseconds, so only what someone looks at is computed: the team
     fields when asked, and a mode's "go to" fields (handed out in turn, so one robot's needs the
     others' before it) only when one of that kind is asked."""
+    return _inspect(world, field_params(params, world.field), memory, wanted)
+
+
+def _inspect(
+    world: WorldState, params: Params, memory: PlannerMemory | None, wanted: Wanted
+) -> Inspection:
+    """``inspect_fields`` with the field's parameters already derived."""
     if world.ball is None or not wanted:
         return Inspection(None, None)
     kinds = None if wanted is True or isinstance(wanted, bool) else {kind for kind, _ in wanted}

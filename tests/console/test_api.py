@@ -54,6 +54,7 @@ def test_viewing_needs_no_token(client: TestClient) -> None:
         time.sleep(0.05)
     health = client.get("/api/health").json()
     assert health["status"] == "ok" and health["source"] == "sim" and health["loop_alive"]
+    assert health["league"] is None  # no league vision: no league counts
     first_seq = client.get("/api/state").json()["seq"]
     time.sleep(0.3)
     state = client.get("/api/state").json()

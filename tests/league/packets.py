@@ -43,7 +43,9 @@ def geometry(
     width_mm: int = 9000,
     goal_width_mm: int = 1800,
     goal_depth_mm: int = 180,
+    defence_mm: tuple[int, int] | None = None,
 ) -> bytes:
+    """A geometry packet; ``defence_mm`` (depth, width) is its penalty area, if any."""
     packet = SSL_WrapperPacket()
     f = packet.geometry.field
     f.field_length, f.field_width, f.goal_width, f.goal_depth = (
@@ -53,6 +55,8 @@ def geometry(
         goal_depth_mm,
     )
     f.boundary_width = 300
+    if defence_mm is not None:
+        f.penalty_area_depth, f.penalty_area_width = defence_mm
     return packet.SerializeToString()
 
 

@@ -7,8 +7,12 @@ import random
 
 import pytest
 
+from server.league.encode import geometry_packet
 from server.league.view import LeagueView, TeamColour
 from server.league.vision import LeagueVision
+from server.maps.field_scale import field_params
+from server.maps.fields import keep_out_of_goal_area
+from server.maps.params import DEFAULT_PARAMS
 from server.world import Role
 from tests.league import packets
 
@@ -45,6 +49,26 @@ def test_golden_packet_decodes_to_metres_in_our_frame_with_ids() -> None:
     assert (world.field.length_m, world.field.width_m, world.field.goal_width_m) == (12, 9, 1.8)
     assert {r.role for r in world.home} == {Role.GOALIE, Role.DEFENDER}
     assert vision.counts.decoded == 4 and vision.counts.dropped_total == 0
+
+
+def test_the_geometrys_defence_area_becomes_the_planners_goal_area() -> None:
+    vision = LeagueVision(TeamColour.YELLOW)
+    vision.feed(packets.geometry(defence_mm=(1800, 3600)), T0)
+    spec = vision.field
+    assert (spec.defence_depth_m, spec.defence_width_m) == (1.8, 3.6)
+    assert spec.shape == (45, 60)
+    # A field robot sent into the area is moved out of it, its whole body clear.
+    params = field_params(DEFAULT_PARAMS, spec)
+    x_m, _ = keep_out_of_goal_area(spec, (-5.5, 1.0), params)
+    assert x_m >= -6.0 + 1.8 + 0.075
+    # Without a penalty area, or with a nonsensical one, the field has none.
+    for defence_mm in (None, (7000, 3600), (-5, 100)):
+        vision.feed(packets.geometry(defence_mm=defence_mm), T0)
+        assert not vision.field.has_defence_area, defence_mm
+    # Our vision out sends it on.
+    echoed = LeagueVision(TeamColour.BLUE)
+    echoed.feed(geometry_packet(spec), T0)
+    assert echoed.field == spec
 
 
 def test_blue_home_with_blue_defending_positive_x_turns_the_frame() -> None:

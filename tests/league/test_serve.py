@@ -39,6 +39,7 @@ class Sender:
         self.command = "FORCE_START"
         self.counter = 1
         self._stop = threading.Event()
+        self.send_bad = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def _run(self) -> None:
@@ -66,6 +67,10 @@ class Sender:
                     yellow=[(0, 2004.0, 2.0, 3.1)],
                 )
             )
+            if self.send_bad.is_set():  # one bad datagram on each socket: counted, dropped
+                self.send_bad.clear()
+                self.vision.send(b"\xff not a packet")
+                self.referee.send(b"\xff not a referee message")
             if frame % 6 == 0:
                 self.referee.send(
                     packets.referee(self.command, counter=self.counter, blue_on_positive=False)
@@ -140,6 +145,7 @@ def test_serve_plays_on_league_vision_and_obeys_the_referee() -> None:
                 return s if s["world"]["field"]["length_m"] == 9.0 else None
 
             seen = _until(robots_seen)
+            sender.send_bad.set()
             world = seen["world"]
             assert world["field"]["length_m"] == 9.0
             home = {r["id"]: r for r in world["home"]}
@@ -171,6 +177,21 @@ def test_serve_plays_on_league_vision_and_obeys_the_referee() -> None:
                 assert robot["command"] == "goto"
                 target = (robot["target"]["x"], robot["target"]["y"])
                 assert math.dist(target, ball) >= 0.5
+            health = client.get("/api/health").json()
+            league = health["league"]
+            assert league["vision"]["decoded"] > 100 and league["vision"]["dropped"] == {
+                "corrupt": 1
+            }
+            assert league["referee"]["decoded"] > 10 and league["referee"]["dropped"] == {
+                "corrupt": 1
+            }
+            assert "not a protobuf message" in league["referee"]["last_error"]
+            assert 0 < league["tracked_frames"] <= health["ticks"]  # a tick tracks one view
+            assert league["cameras"] == [0, 1]
+            tracked = league["tracked_frames"]
+            _until(lambda: client.get("/api/health").json()["league"]["tracked_frames"] > tracked)
+            assert (league["gate"], league["command"]) == ("stop", "STOP")
+            assert league["stage"] == "NORMAL_FIRST_HALF" and league["field_from_geometry"]
     finally:
         simulator.close()
 

@@ -193,6 +193,8 @@ export interface FieldInfo {
   goal_depth_m: number;
   nx: number;
   ny: number;
+  defence_depth_m?: number;
+  defence_width_m?: number;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
@@ -432,6 +434,7 @@ export interface Health {
   uptime_s: number;
   stream_clients: number;
   stream_lagging: number;
+  league?: LeagueHealth | null;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
@@ -443,6 +446,36 @@ export interface RecorderHealth {
   written: number;
   dropped: number;
   alarm: string | null;
+}
+/**
+ * League vision and the referee (``--source ssl``, docs/league.md).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "LeagueHealth".
+ */
+export interface LeagueHealth {
+  vision: MessageCounts;
+  referee: MessageCounts | null;
+  tracked_frames: number;
+  cameras: number[];
+  gate: "halt" | "stop" | "play";
+  command: string | null;
+  stage: string | null;
+  field_from_geometry: boolean;
+}
+/**
+ * What a league receiver made of its datagrams.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "MessageCounts".
+ */
+export interface MessageCounts {
+  received: number;
+  decoded: number;
+  dropped: {
+    [k: string]: number;
+  };
+  last_error: string | null;
 }
 /**
  * The first WebSocket message (text): what the frames that follow describe.
