@@ -50,6 +50,7 @@ def _geometry() -> bytes:
         180,
         300,
     )
+    f.penalty_area_depth, f.penalty_area_width = 1800, 3600  # the planner's goal area
     return packet.SerializeToString()
 
 
