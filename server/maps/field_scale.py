@@ -40,7 +40,7 @@ from functools import lru_cache
 
 from server.field import DEFAULT_FIELD, FieldSpec
 from server.maps.goalie import ROBOT_HALF_WIDTH_M
-from server.maps.params import PARAM_NAMES, Params
+from server.maps.params import DEFAULT_PARAMS, PARAM_NAMES, Params
 
 
 class Scale(StrEnum):
@@ -140,14 +140,15 @@ def field_params(params: Params, spec: FieldSpec) -> Params:
     """The parameters the planner uses on ``spec``: ``params`` itself when nothing changes
     (the reference field), else the derived set (memoised; the last one found by identity, as
     a match plans one field with one parameter set for many frames)."""
-    if _last and _last[0][0] is params and _last[0][1] is spec:
-        return _last[0][2]
+    last = _last[0]  # one read: the web thread inspects while the loop plans
+    if last[0] is params and last[1] is spec:
+        return last[2]
     derived = _derived(params, spec)
-    _last[:] = [(params, spec, derived)]
+    _last[0] = (params, spec, derived)
     return derived
 
 
-_last: list[tuple[Params, FieldSpec, Params]] = []
+_last: list[tuple[Params | None, FieldSpec | None, Params]] = [(None, None, DEFAULT_PARAMS)]
 
 
 @lru_cache(maxsize=16)
