@@ -133,3 +133,39 @@ def test_bad_sequences_name_the_line(tmp_path, lines, message):
     result = _run("plan", "--worlds", str(path))
     assert result.returncode == 2 and result.stdout == ""
     assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_division_a_snapshot_plays_a_league_game(tmp_path):
+    """A league field with its defence area, as a person writes it: the kick goes far up the
+    12 m field and a defender near the goal is kept out of the defence area."""
+    world = {
+        "field": {
+            "length_m": 12.0,
+            "width_m": 9.0,
+            "goal_width_m": 1.8,
+            "nx": 60,
+            "ny": 45,
+            "defence_depth_m": 1.8,
+            "defence_width_m": 3.6,
+        },
+        "ball": {"x": -1.0, "y": 0.5},
+        "home": [
+            {"id": 0, "x": -5.8, "y": 0.0, "role": "goalie"},
+            {"id": 1, "x": -4.8, "y": 0.3, "role": "defender"},
+            {"id": 2, "x": -1.2, "y": 0.5, "role": "centre"},
+            {"id": 3, "x": 1.0, "y": 3.0, "role": "left_wing"},
+        ],
+        "opponents": [{"x": -5.0, "y": -0.5}, {"x": 3.0, "y": -2.0}],
+    }
+    path = tmp_path / "league.json"
+    path.write_text(json.dumps(world))
+    result = _run("plan", "--world", str(path))
+    assert result.returncode == 0, result.stderr
+    robots = {r["id"]: r for r in json.loads(result.stdout)["robots"]}
+    assert robots[2]["command"] == "kick" and robots[2]["target"]["x"] > 1.4  # 2.4 m or more
+    defender = robots[1]["target"]
+    assert defender["x"] >= -6.0 + 1.8 or abs(defender["y"]) >= 1.8
+    bad = dict(world, field={**world["field"], "defence_depth_m": 7.0})
+    path.write_text(json.dumps(bad))
+    result = _run("plan", "--world", str(path))
+    assert result.returncode == 2 and "defence area" in result.stderr
