@@ -33,7 +33,6 @@ what a person sets on the reference field. docs/planner.md, "League-sized fields
 
 from __future__ import annotations
 
-import copy
 import math
 from enum import StrEnum
 from functools import lru_cache
@@ -136,10 +135,22 @@ def factors(spec: FieldSpec) -> dict[Scale, float]:
     }
 
 
+class FieldParams(Params):
+    """A parameter set derived for one field (``field``): the planner's working copy."""
+
+    __slots__ = ("field",)
+    field: FieldSpec
+
+
 def field_params(params: Params, spec: FieldSpec) -> Params:
     """The parameters the planner uses on ``spec``: ``params`` itself when nothing changes
-    (the reference field), else the derived set (memoised; the last one found by identity, as
-    a match plans one field with one parameter set for many frames)."""
+    (the reference field) or when they are already derived for it, else the derived set
+    (memoised; the last one found by identity, as a match plans one field with one parameter
+    set for many frames)."""
+    if isinstance(params, FieldParams):
+        if params.field != spec:
+            raise ValueError("these parameters were derived for another field")
+        return params
     last = _last[0]  # one read: the web thread inspects while the loop plans
     if last[0] is params and last[1] is spec:
         return last[2]
@@ -165,8 +176,9 @@ def _derived(params: Params, spec: FieldSpec) -> Params:
         values["goal_area_half_width_m"] = spec.defence_width_m / 2.0 + ROBOT_HALF_WIDTH_M
     if not values:
         return params
-    derived = copy.copy(params)
-    for name, value in values.items():
-        # Not through the constructor: the schema's bounds are for the reference field.
-        object.__setattr__(derived, name, value)
+    # Not through the constructor: the schema's bounds are for the reference field.
+    derived = object.__new__(FieldParams)
+    for name in PARAM_SCALES:
+        object.__setattr__(derived, name, values.get(name, getattr(params, name)))
+    object.__setattr__(derived, "field", spec)
     return derived

@@ -148,7 +148,7 @@ def plan_step(
     next_memory = PlannerMemory(mode, kicker, watches, world.t_ns, told, roles)
     if inspect:
         planned = world if reallocated is None else _with_roles(world, reallocated)
-        return PlanResult(plan, next_memory, _inspect(planned, params, memory, inspect))
+        return PlanResult(plan, next_memory, inspect_fields(planned, params, memory, inspect))
     return PlanResult(plan, next_memory, None)
 
 
@@ -248,13 +248,7 @@ def inspect_fields(
     Each field costs tens of microseconds, so only what someone looks at is computed: the team
     fields when asked, and a mode's "go to" fields (handed out in turn, so one robot's needs the
     others' before it) only when one of that kind is asked."""
-    return _inspect(world, field_params(params, world.field), memory, wanted)
-
-
-def _inspect(
-    world: WorldState, params: Params, memory: PlannerMemory | None, wanted: Wanted
-) -> Inspection:
-    """``inspect_fields`` with the field's parameters already derived."""
+    params = field_params(params, world.field)  # once: a derived set is kept as it is
     if world.ball is None or not wanted:
         return Inspection(None, None)
     kinds = None if wanted is True or isinstance(wanted, bool) else {kind for kind, _ in wanted}

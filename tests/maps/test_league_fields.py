@@ -113,6 +113,10 @@ def test_every_parameter_says_whether_it_is_about_robots_or_the_field():
     tuned = DEFAULT_PARAMS.updated({"base_corner_radius_m": 0.5})
     assert field_params(tuned, spec).base_corner_radius_m == pytest.approx(0.5 * s)
     assert factors(spec)[Scale.NONE] == 1.0
+    # Derived once: a derived set passed on (plan to inspection) is not scaled again.
+    assert field_params(p, spec) is p
+    with pytest.raises(ValueError, match="another field"):
+        field_params(p, DIVISIONS["B"][0])
 
 
 @pytest.mark.parametrize("use_fast", [True, False])
