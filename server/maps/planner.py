@@ -110,8 +110,8 @@ def plan_step(
     path otherwise skips.
     """
     start_ns = time.perf_counter_ns()
-    memory = memory or _NO_MEMORY
     params = field_params(params, world.field)  # the field's distances (field_scale.py)
+    memory = memory or _NO_MEMORY
     watches = monitor(world, memory.watches or {}, memory.t_ns, memory.told or {})
     health = {robot_id: watch.health for robot_id, watch in watches.items()}
     penalties, roles, reallocated = None, memory.roles, None
