@@ -18,7 +18,8 @@ from typing import Any, Protocol
 
 from server.console.ticks import LoopEvent, RunState, Tick
 from server.console.wire import encode_tick
-from server.maps.planner import fields_as_planned
+from server.maps.inspect import parse_field_key
+from server.maps.planner import FieldId, Wanted, plan_step
 
 MIN_SPEED = 1 / 16
 MAX_SPEED = 16.0
@@ -47,12 +48,15 @@ def clock_stopped(tick: Tick) -> bool:
     return tick.sim is not None and (tick.sim.paused or tick.sim.holding)
 
 
-def with_fields(tick: Tick) -> Tick:
-    """The tick with the working fields the live loop had for it: the planner's inspection is a
-    pure function of the world and the weights, recomputed here bit for bit."""
-    if tick.fields is not None or tick.plan is None or not tick.coordination:
+def with_fields(tick: Tick, wanted: Wanted = True) -> Tick:
+    """The tick with the working fields the live loop had for it (those ``wanted`` names): the
+    planner's inspection is a pure function of the world, the weights and the memory going into
+    the tick, recomputed here bit for bit by the call the loop makes, and only for the fields
+    a viewer looks at (each costs tens of microseconds)."""
+    if tick.fields is not None or tick.plan is None or not tick.coordination or not wanted:
         return tick
-    return dataclasses.replace(tick, fields=fields_as_planned(tick.world, tick.params, tick.memory))
+    fields = plan_step(tick.world, tick.params, tick.memory, inspect=wanted).fields
+    return dataclasses.replace(tick, fields=fields)
 
 
 def _integer(request: dict[str, Any], key: str) -> int:
@@ -70,10 +74,21 @@ class ReplaySession:
         self.playing = False
         self.speed = 1.0
         self.skip_stopped = True
-        self.keys: tuple[str, ...] = ()
+        self._keys: tuple[str, ...] = ()
+        self._field_ids: frozenset[FieldId] = frozenset()
         self.sent_seq: int | None = None
         self._wall_ns: int | None = None
         self.ended = False
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The field keys this client subscribed to (checked by ``accept_keys``)."""
+        return self._keys
+
+    @keys.setter
+    def keys(self, keys: tuple[str, ...]) -> None:
+        self._keys = keys
+        self._field_ids = frozenset(parse_field_key(key).field_id for key in keys)
 
     # --- requests ----------------------------------------------------------------------------
 
@@ -166,8 +181,8 @@ class ReplaySession:
 
     def frame(self, tick: Tick) -> bytes:
         """The live stream's frame for this tick and this client's field subscriptions."""
-        if self.keys:
-            tick = with_fields(tick)
+        if self._keys:
+            tick = with_fields(tick, self._field_ids)
         return encode_tick(tick, frozenset(self.keys)).message(self.keys)
 
     def status(self) -> dict[str, Any]:

@@ -13,65 +13,25 @@ import struct
 import threading
 from collections import OrderedDict
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
 
 import orjson
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
-from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
 from mcap.records import Chunk, ChunkIndex
 from mcap.stream_reader import get_chunk_data_stream
 
 from server.console.ticks import LoopEvent, Tick
 from server.maps.params import DEFAULT_PARAMS, ParamError, Params
-from server.recording import records, topics
+from server.recording import chunks, records, topics
 from server.recording.catalogue import RecordingError, open_mcap
+from server.recording.chunks import RawChunk, TickRecord
 
 CHUNKS_KEPT = 8
 _FRAME_TOPICS = (topics.TICK, topics.WORLD, topics.PLAN, topics.RADIO_TX, topics.EVENTS)
-
-
-@dataclass
-class TickRecord:
-    """One tick's messages, decoded from JSON but not yet built into values."""
-
-    seq: int
-    t_ns: int = 0
-    status: dict[str, Any] | None = None
-    world: dict[str, Any] | None = None
-    plan: dict[str, Any] | None = None
-    radio_tx: bytes = b""
-    events: list[LoopEvent] = field(default_factory=list)
-
-
-_RECORD = struct.Struct("<BQ")
-_MESSAGE_CHANNEL = struct.Struct("<H")
-_MESSAGE_HEAD = 2 + 4 + 8 + 8
-"""A Message record's channel id, sequence, log time and publish time (MCAP spec), then data."""
-
-
-def _frame_messages(data: bytes, wanted: dict[int, str]) -> Iterator[tuple[str, memoryview]]:
-    """(topic, data) of the chunk's messages on the ``wanted`` channels, in file order.
-
-    mcap's own chunk reader builds an object for every record, the Foxglove topics' too, which
-    was most of a seek's time; this walks the records by the spec's layout and skips the rest.
-    """
-    view = memoryview(data)
-    pos, end = 0, len(data)
-    while pos + _RECORD.size <= end:
-        opcode, length = _RECORD.unpack_from(data, pos)
-        body = pos + _RECORD.size
-        pos = body + length
-        if pos > end:
-            raise EOFError("a record runs past the end of its chunk")
-        if opcode != Opcode.MESSAGE:
-            continue
-        topic = wanted.get(_MESSAGE_CHANNEL.unpack_from(data, body)[0])
-        if topic is not None:
-            yield topic, view[body + _MESSAGE_HEAD : pos]
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,26 +42,6 @@ class PlanRecord:
     t_ns: int
     world: dict[str, Any]
     plan: dict[str, Any]
-
-
-def _add(rec: TickRecord, topic: str, body: dict[str, Any]) -> None:
-    if topic == topics.TICK:
-        rec.status, rec.t_ns = body, body["t_ns"]
-    elif topic == topics.WORLD:
-        rec.world = body
-    elif topic == topics.PLAN:
-        rec.plan = body
-    elif topic == topics.RADIO_TX:
-        rec.radio_tx = records.base64_bytes(body["data"])
-    elif topic == topics.EVENTS:
-        rec.events.append(records.event_from_body(body))
-
-
-def _merge(rec: TickRecord, rest: TickRecord) -> None:
-    rec.world = rec.world if rec.world is not None else rest.world
-    rec.plan = rec.plan if rec.plan is not None else rest.plan
-    rec.radio_tx = rec.radio_tx or rest.radio_tx
-    rec.events.extend(rest.events)
 
 
 def check_format(metadata: dict[str, dict[str, str]], name: str) -> None:
@@ -162,7 +102,7 @@ class RecordingReader:
         self.end_ns = (
             stats.message_end_time if stats is not None else self._chunks[-1].message_end_time
         )
-        self._decoded: OrderedDict[int, list[TickRecord]] = OrderedDict()
+        self._scanned: OrderedDict[int, RawChunk] = OrderedDict()
         self._params = self._read_params()
 
     def close(self) -> None:
@@ -177,17 +117,23 @@ class RecordingReader:
 
     # --- the index ---------------------------------------------------------------------------
 
-    def _messages(self, index: ChunkIndex, wanted: dict[int, str]) -> list[tuple[str, memoryview]]:
+    def _data(self, i: int) -> bytes:
+        """Chunk ``i`` decompressed (read at its offset, as mcap's seeking reader reads it)."""
+        index = self._chunks[i]
         try:
             self._stream.seek(index.chunk_start_offset + 1 + 8)
             chunk = Chunk.read(ReadDataStream(self._stream))
             stream, length = get_chunk_data_stream(chunk)
-            return list(_frame_messages(stream.read(length), wanted))
+            data: bytes = stream.read(length)
+            return data
         except (McapError, ValueError, struct.error, EOFError, OSError) as error:
-            raise RecordingError(
-                f"{self.path.name}: damaged chunk at byte {index.chunk_start_offset} "
-                f"({type(error).__name__})"
-            ) from None
+            raise self._damaged(i, error) from None
+
+    def _damaged(self, i: int, error: Exception) -> RecordingError:
+        offset = self._chunks[i].chunk_start_offset
+        return RecordingError(
+            f"{self.path.name}: damaged chunk at byte {offset} ({type(error).__name__})"
+        )
 
     def plans(self, from_ns: int | None = None, to_ns: int | None = None) -> Iterator[PlanRecord]:
         """Every planned tick's world and plan in [from_ns, to_ns], in order: only what a
@@ -196,13 +142,16 @@ class RecordingReader:
         hi = self.end_ns if to_ns is None else to_ns
         worlds: dict[int, dict[str, Any]] = {}
         for i in range(self._chunk_of(lo), len(self._chunks)):
-            index = self._chunks[i]
-            if index.message_start_time > hi:
+            if self._chunks[i].message_start_time > hi:
                 break
             with self._lock:
-                messages = self._messages(index, self._plan_topic)
-            for topic, data in messages:
-                body = orjson.loads(data)
+                data = self._data(i)
+            try:
+                found = list(chunks.messages(data, self._plan_topic))
+            except EOFError as error:
+                raise self._damaged(i, error) from None
+            for topic, _, view in found:
+                body = orjson.loads(view)
                 seq = body.get("seq")
                 if topic == topics.WORLD:
                     worlds[seq] = body
@@ -214,46 +163,31 @@ class RecordingReader:
                 if len(worlds) > 8:  # worlds of ticks that were not planned
                     worlds = {k: w for k, w in worlds.items() if k > seq}
 
-    def _partials(self, i: int) -> dict[int, TickRecord]:
-        """Chunk ``i``'s messages by tick (a tick cut by the chunk's edge is partial here)."""
-        index = self._chunks[i]
-        # The chunk at its offset, as mcap's seeking reader reads it (but this one chunk only).
-        messages = self._messages(index, self._frame_topic)
-        by_seq: dict[int, TickRecord] = {}
-        for topic, data in messages:
-            body = orjson.loads(data)
-            seq = body.get("seq")
-            if not isinstance(seq, int):
-                continue  # an event from outside the loop (a bookmark): not part of a frame
-            rec = by_seq.get(seq)
-            if rec is None:
-                rec = by_seq[seq] = TickRecord(seq)
-            _add(rec, topic, body)
-        return by_seq
-
-    def _read_chunk(self, i: int) -> list[TickRecord]:
-        """Chunk ``i``'s ticks in order (from the cache when decoded lately); a tick that
-        starts here and ends in the next chunk is completed from it."""
-        cached = self._decoded.get(i)
+    def _scan(self, i: int) -> RawChunk:
+        """Chunk ``i``'s ticks, unparsed (from the cache when read lately); a tick that starts
+        here and goes on in the next chunk is completed from it."""
+        cached = self._scanned.get(i)
         if cached is not None:
-            self._decoded.move_to_end(i)
+            self._scanned.move_to_end(i)
             return cached
-        by_seq = self._partials(i)
-        if by_seq and i + 1 < len(self._chunks):
-            last = by_seq[max(by_seq)]
-            planned = last.status is not None and last.status.get("planned", False)
-            if last.status is not None and (last.world is None or (planned and last.plan is None)):
-                rest = self._partials(i + 1).get(last.seq)
-                if rest is not None:
-                    _merge(last, rest)
-        ticks = sorted(
-            (r for r in by_seq.values() if r.status is not None and r.world is not None),
-            key=lambda r: r.seq,
-        )
-        self._decoded[i] = ticks
-        if len(self._decoded) > CHUNKS_KEPT:
-            self._decoded.popitem(last=False)
-        return ticks
+        try:
+            found = chunks.scan(self._data(i), self._frame_topic)
+            if found.ticks and i + 1 < len(self._chunks) and chunks.incomplete(found.ticks[-1]):
+                found.ticks[-1].messages.extend(
+                    chunks.scan(self._data(i + 1), self._frame_topic).lead
+                )
+        except (EOFError, orjson.JSONDecodeError) as error:
+            raise self._damaged(i, error) from None
+        self._scanned[i] = found
+        if len(self._scanned) > CHUNKS_KEPT:
+            self._scanned.popitem(last=False)
+        return found
+
+    def _parsed(self, i: int, k: int) -> TickRecord | None:
+        try:
+            return chunks.parse(self._scan(i).ticks[k])
+        except (orjson.JSONDecodeError, KeyError, TypeError, ValueError) as error:
+            raise self._damaged(i, error) from None
 
     def _chunk_of(self, t_ns: int) -> int:
         return max(bisect.bisect_right(self._starts, t_ns) - 1, 0)
@@ -290,44 +224,52 @@ class RecordingReader:
     def record_at(self, t_ns: int) -> TickRecord | None:
         """The newest tick at or before ``t_ns`` (the first tick for earlier times)."""
         with self._lock:
-            i = self._chunk_of(t_ns)
-            while i >= 0:
-                ticks = self._read_chunk(i)
-                times = [r.t_ns for r in ticks]
-                k = bisect.bisect_right(times, t_ns) - 1
-                if k >= 0:
-                    return ticks[k]
-                i -= 1
-            return self._first()
-
-    def _first(self) -> TickRecord | None:
-        for i in range(len(self._chunks)):
-            ticks = self._read_chunk(i)
-            if ticks:
-                return ticks[0]
-        return None
+            for i, k in self._walk(self._chunk_of(t_ns), t_ns, back=True, strict=False):
+                rec = self._parsed(i, k)
+                if rec is not None:
+                    return rec
+            for i, k in self._walk(0, -1, back=False, strict=True):
+                rec = self._parsed(i, k)
+                if rec is not None:
+                    return rec
+            return None
 
     def record_after(self, t_ns: int) -> TickRecord | None:
         """The first tick strictly after ``t_ns``."""
         with self._lock:
-            for i in range(self._chunk_of(t_ns), len(self._chunks)):
-                ticks = self._read_chunk(i)
-                times = [r.t_ns for r in ticks]
-                k = bisect.bisect_right(times, t_ns)
-                if k < len(ticks):
-                    return ticks[k]
+            for i, k in self._walk(self._chunk_of(t_ns), t_ns, back=False, strict=True):
+                rec = self._parsed(i, k)
+                if rec is not None:
+                    return rec
             return None
 
     def record_before(self, t_ns: int) -> TickRecord | None:
         """The last tick strictly before ``t_ns``."""
         with self._lock:
-            for i in range(self._chunk_of(t_ns), -1, -1):
-                ticks = self._read_chunk(i)
-                times = [r.t_ns for r in ticks]
-                k = bisect.bisect_left(times, t_ns) - 1
-                if k >= 0:
-                    return ticks[k]
+            for i, k in self._walk(self._chunk_of(t_ns), t_ns, back=True, strict=True):
+                rec = self._parsed(i, k)
+                if rec is not None:
+                    return rec
             return None
+
+    def _walk(self, i: int, t_ns: int, *, back: bool, strict: bool) -> Iterator[tuple[int, int]]:
+        """(chunk, tick) positions from the tick nearest ``t_ns`` on, backwards (at or before,
+        or strictly before) or forwards (strictly after), chunk by chunk."""
+        step = -1 if back else 1
+        first = True
+        while 0 <= i < len(self._chunks):
+            times = self._scan(i).times
+            if not first:
+                k = len(times) - 1 if back else 0
+            elif back:
+                k = (bisect.bisect_left if strict else bisect.bisect_right)(times, t_ns) - 1
+            else:
+                k = bisect.bisect_right(times, t_ns)
+            first = False
+            while 0 <= k < len(times):
+                yield i, k
+                k += step
+            i += step
 
     def tick_at(self, t_ns: int) -> Tick | None:
         rec = self.record_at(t_ns)
@@ -341,9 +283,10 @@ class RecordingReader:
         seen = -1
         while i < len(self._chunks) and self._chunks[i].message_start_time <= hi:
             with self._lock:
-                ticks = self._read_chunk(i)
-            for rec in ticks:
-                if lo <= rec.t_ns <= hi and rec.seq > seen:
+                count = len(self._scan(i).ticks)
+                found = [self._parsed(i, k) for k in range(count)]
+            for rec in found:
+                if rec is not None and lo <= rec.t_ns <= hi and rec.seq > seen:
                     seen = rec.seq
                     yield rec
             i += 1

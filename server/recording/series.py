@@ -10,7 +10,7 @@ from collections.abc import Iterable
 from typing import Any
 
 from server.console.timings import STAGES
-from server.recording.reader import TickRecord
+from server.recording.chunks import TickRecord
 
 CONTROL_RADIUS_M = 0.15
 """A robot this close to the ball, and closer than any opponent, has it."""

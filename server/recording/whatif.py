@@ -15,7 +15,8 @@ from typing import Any
 from server.maps.params import Params
 from server.maps.planner import plan_step
 from server.recording import records
-from server.recording.reader import PlanRecord, TickRecord
+from server.recording.chunks import TickRecord
+from server.recording.reader import PlanRecord
 from server.snapshot import plan_to_dict
 from server.world import Plan
 

@@ -33,8 +33,9 @@ from server.console.ticks import LoopEvent
 from server.maps.params import ParamError
 from server.recording import series, whatif
 from server.recording.catalogue import RecordingError
+from server.recording.chunks import TickRecord
 from server.recording.library import Entry, Library, NoSuchRecordingError
-from server.recording.reader import RecordingReader, TickRecord
+from server.recording.reader import RecordingReader
 from server.snapshot import plan_to_dict, world_to_dict
 
 router = APIRouter(tags=["recordings"])
