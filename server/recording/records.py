@@ -148,7 +148,10 @@ def memory_body(memory: PlannerMemory | None) -> Any:
 def memory_from_body(body: Any) -> PlannerMemory | None:
     if body is None:
         return None
-    memory = _untagged(body)
+    try:
+        memory = _untagged(body)
+    except (KeyError, TypeError, AttributeError) as error:
+        raise ValueError(f"an untagged object in the planner's memory ({error!r})"[:160]) from None
     if not isinstance(memory, PlannerMemory):
         raise ValueError(f"not a planner memory: {type(memory).__name__}")
     return memory
@@ -171,19 +174,28 @@ def _tagged(value: Any) -> Any:
 
 
 def _untagged(value: Any) -> Any:
-    if not isinstance(value, dict):
+    # What-if decodes a memory per re-planned tick: a few dict look-ups per value, the enums'
+    # members by value from a table (an enum's call costs more than the rest of the decoding).
+    if value.__class__ is not dict:
         return value
+    name = value.get("e")
+    if name is not None:
+        return _members(name)[value["v"]]
+    name = value.get("t")
+    if name is not None:
+        return _server_type(name, tuple)._make([_untagged(v) for v in value["v"]])
+    pairs = value.get("m")
+    if pairs is not None:
+        return {_untagged(k): _untagged(v) for k, v in pairs}
     if "f" in value:
         return float(value["f"])
-    if "e" in value:
-        return _server_type(value["e"], Enum)(value["v"])
-    if "t" in value:
-        return _server_type(value["t"], tuple)(*(_untagged(v) for v in value["v"]))
-    if "l" in value:
-        return tuple(_untagged(v) for v in value["l"])
-    if "m" in value:
-        return {_untagged(k): _untagged(v) for k, v in value["m"]}
-    raise ValueError(f"an untagged object in the planner's memory: {sorted(value)[:3]}")
+    return tuple([_untagged(v) for v in value["l"]])
+
+
+@lru_cache(maxsize=64)
+def _members(name: str) -> dict[Any, Enum]:
+    cls: type[Enum] = _server_type(name, Enum)
+    return {member.value: member for member in cls}
 
 
 def _type_name(cls: type) -> str:

@@ -24,18 +24,24 @@ FRAMES_KEPT = 500
 """A range reports every changed frame up to this many (the counts cover them all)."""
 
 
-def changed_robots(recorded: Plan, replanned: Plan) -> list[int]:
+Decision = tuple[str, float, float]
+
+
+def _recorded_decisions(plan: dict[str, Any]) -> dict[int, Decision]:
+    """Each robot's recorded command and target, read from the plan's JSON (no Plan built)."""
+    return {r["id"]: (r["command"], r["target"]["x"], r["target"]["y"]) for r in plan["robots"]}
+
+
+def changed_robots(recorded: dict[int, Decision], replanned: Plan) -> list[int]:
     """Robots whose command or target differs (a robot only in one plan counts as changed)."""
-    before = {r.id: r for r in recorded.robots}
-    after = {r.id: r for r in replanned.robots}
-    out = []
-    for rid in sorted(before.keys() | after.keys()):
-        a, b = before.get(rid), after.get(rid)
-        decided = None if a is None else (a.command, a.target_x_m, a.target_y_m)
-        redecided = None if b is None else (b.command, b.target_x_m, b.target_y_m)
-        if decided is None or decided != redecided:
-            out.append(rid)
-    return out
+    after: dict[int, Decision] = {
+        r.id: (r.command.value, r.target_x_m, r.target_y_m) for r in replanned.robots
+    }
+    if after == recorded:  # nearly every tick with the recorded weights
+        return []
+    return sorted(
+        rid for rid in recorded.keys() | after.keys() if recorded.get(rid) != after.get(rid)
+    )
 
 
 @dataclass
@@ -85,6 +91,7 @@ def replan(
     """
     out = WhatIf()
     weights: dict[int, Params] = {}
+    per_robot_planned = out.per_robot_planned
     for rec in ticks:
         if not rec.plan.get("coordination", True):
             continue  # the control arm planned this tick, not MAPS
@@ -93,24 +100,24 @@ def replan(
         if params is None:
             params = weights[rev] = params_at(rev).updated(overrides)
         world = records.world_from_body(rec.world["world"])
-        recorded = records.plan_from_body(rec.plan["plan"])
+        recorded = _recorded_decisions(rec.plan["plan"])
         memory = records.memory_from_body(rec.plan.get("memory"))
         replanned = plan_step(world, params, memory).plan
         changed = changed_robots(recorded, replanned)
         out.planned += 1
-        for robot in recorded.robots:
-            out.per_robot_planned[robot.id] = out.per_robot_planned.get(robot.id, 0) + 1
-        for rid in changed:
-            out.per_robot_changed[rid] = out.per_robot_changed.get(rid, 0) + 1
+        for rid in recorded:
+            per_robot_planned[rid] = per_robot_planned.get(rid, 0) + 1
         if changed:
             out.changed += 1
+            for rid in changed:
+                out.per_robot_changed[rid] = out.per_robot_changed.get(rid, 0) + 1
         if keep_all or changed:
             if len(out.frames) < FRAMES_KEPT:
                 out.frames.append(
                     {
                         "t_ns": rec.t_ns,
                         "seq": rec.seq,
-                        "recorded": plan_to_dict(recorded),
+                        "recorded": plan_to_dict(records.plan_from_body(rec.plan["plan"])),
                         "replanned": plan_to_dict(replanned),
                         "changed": bool(changed),
                         "changed_robots": changed,
