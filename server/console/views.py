@@ -10,9 +10,9 @@ from server.console.runtime import Console
 from server.console.ticks import SimStatus, Tick
 from server.console.wire import FRAME_FORMAT, PROTOCOL_VERSION
 from server.field import FieldSpec
-from server.maps.inspect import FIELD_KINDS, KEY_FORMAT, PER_ROBOT
+from server.maps.inspect import FIELD_KINDS, KEY_FORMAT, PER_ROBOT, FieldKey, select_field
 from server.maps.params import Params, params_schema
-from server.maps.planner import inspect_fields
+from server.maps.planner import inspect_fields, plan_step
 from server.snapshot import FIELD_KEYS, plan_to_dict, world_to_dict
 from server.world import Role
 
@@ -168,6 +168,30 @@ def _element_names(tick: Tick | None) -> dict[str, list[str]]:
         if found is not None:
             out[kind] = [name for name, _ in found.elements]
     return out
+
+
+class NoSuchFieldError(LookupError):
+    """The tick has no such working field or element; the message says which."""
+
+
+def field_detail(tick: Tick, key: FieldKey) -> schemas.FieldDetail:
+    """One working field of ``tick`` exactly, by element, for the hover probe: planned again
+    from the tick's world, weights and the memory going into it, as the loop inspects a field,
+    so live and replayed ticks both show what the stream drew."""
+    fields = plan_step(tick.world, tick.params, tick.memory, inspect={key.field_id}).fields
+    found = None if fields is None else select_field(fields, key)
+    if found is None:
+        raise NoSuchFieldError(f"{key}: no such field this tick")
+    elements = {name: grid.round(4).tolist() for name, grid in found.elements}
+    if key.element is not None and key.element not in elements:
+        raise NoSuchFieldError(f"{key}: no element {key.element!r}")
+    return schemas.FieldDetail(
+        key=str(key),
+        seq=tick.seq,
+        chosen=found.chosen,
+        total=found.total.round(4).tolist(),
+        elements=elements,
+    )
 
 
 def control(console: Console) -> schemas.ControlOut:

@@ -259,3 +259,29 @@ def test_playing_backwards_ends_at_the_start(recorded: Recorded, review: TestCli
                 break
         assert seqs == sorted(seqs, reverse=True)
         assert seqs[-1] == ticks[0].seq
+
+
+def test_a_replayed_field_by_element_is_the_one_the_loop_had(
+    recorded: Recorded, review: TestClient
+) -> None:
+    name = recorded.path.name
+    live = next(t for t in recorded.published[300:] if t.fields and t.fields.attack_goto)
+    assert live.fields is not None
+    rid, field = next(iter(live.fields.attack_goto.items()))
+    got = review.get(
+        f"/api/recordings/{name}/fields", params={"key": f"attack_goto/{rid}", "t_ns": live.t_ns}
+    )
+    assert got.status_code == 200, got.text
+    body = got.json()
+    assert body["seq"] == live.seq
+    assert body["total"] == field.total.round(4).tolist()
+    assert body["elements"] == {n: g.round(4).tolist() for n, g in field.elements}
+    assert tuple(body["chosen"]) == field.chosen
+    bad_key = review.get(f"/api/recordings/{name}/fields", params={"key": "nope", "t_ns": 0})
+    assert bad_key.status_code == 422
+    assert "expected" in bad_key.json()["detail"]
+    unknown = review.get("/api/recordings/..%2Fx.mcap/fields", params={"key": "kick_to", "t_ns": 0})
+    assert unknown.status_code == 404
+    no_live = review.get("/api/recordings/live/fields", params={"key": "kick_to", "t_ns": 0})
+    assert no_live.status_code == 404
+    assert "review mode" in no_live.json()["detail"]

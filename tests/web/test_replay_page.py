@@ -21,6 +21,7 @@ from tests.replay.conftest import Recorded, recorded  # noqa: F401  (the recordi
 from tests.web.conftest import Dashboard, Opener
 
 TICK_NS = 16_666_667
+PANEL_T = "Number(document.querySelector('[data-testid=replay-panel]').dataset.t)"
 
 
 @pytest.fixture(scope="module")
@@ -62,16 +63,17 @@ def test_open_seek_step_jump_to_the_goal_and_see_what_if(
 
     # Seek: a click in the middle of the timeline lands on the tick there.
     timeline = page.get_by_test_id("replay-timeline")
-    start_ns, end_ns = int(timeline.get_attribute("data-start") or 0), int(timeline.get_attribute("data-end") or 0)
+    start_ns, end_ns = (
+        int(timeline.get_attribute("data-start") or 0),
+        int(timeline.get_attribute("data-end") or 0),
+    )
     assert int(timeline.get_attribute("data-markers") or 0) >= 6
     timeline.scroll_into_view_if_needed()
     box = timeline.bounding_box()
     assert box is not None
     page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     middle = start_ns + (end_ns - start_ns) // 2
-    page.wait_for_function(
-        f"Math.abs(Number(document.querySelector('[data-testid=replay-panel]').dataset.t) - {middle}) < 0.02 * {end_ns - start_ns}"
-    )
+    page.wait_for_function(f"Math.abs({PANEL_T} - {middle}) < 0.02 * {end_ns - start_ns}")
     # The link holds the recording and the time (written 200 ms after the cursor settles).
     page.wait_for_url(re.compile(f"rec={re.escape(name)}"))
 
@@ -88,9 +90,7 @@ def test_open_seek_step_jump_to_the_goal_and_see_what_if(
     page.get_by_test_id("replay-next-event").click()
     events = httpx.get(f"{review}/api/recordings/{name}/events").json()["events"]
     goal = next(e for e in events if e["kind"] == "goal_for")
-    page.wait_for_function(
-        f"Math.abs(Number(document.querySelector('[data-testid=replay-panel]').dataset.t) - {goal['t_ns']}) <= {TICK_NS}"
-    )
+    page.wait_for_function(f"Math.abs({PANEL_T} - {goal['t_ns']}) <= {TICK_NS}")
     page.screenshot(path=str(artifacts / "replay-goal.png"))
 
     # What-if: a moment where a changed weight changes a robot (asked of the API first), opened
@@ -117,9 +117,7 @@ def test_open_seek_step_jump_to_the_goal_and_see_what_if(
     before = _t(page)
     page.get_by_test_id("replay-speed").select_option("16")
     page.keyboard.press("l")
-    page.wait_for_function(
-        f"Number(document.querySelector('[data-testid=replay-panel]').dataset.t) > {before + 10 * TICK_NS}"
-    )
+    page.wait_for_function(f"{PANEL_T} > {before + 10 * TICK_NS}")
     page.keyboard.press("k")
     assert not [e for e in errors if "503" not in e], errors
 
@@ -146,4 +144,69 @@ def test_instant_replay_is_one_key_away_and_live_one_more(
         "Number(document.querySelector('[data-testid=frame-seq]').textContent)"
         f" > {newest_in_backlog}"
     )
+    assert not errors, json.dumps(errors)
+
+
+def _hover(page: Page, x_m: float, y_m: float) -> None:
+    point = page.evaluate(f"window.__maps.pagePoint({x_m}, {y_m})")
+    page.mouse.move(point[0], point[1])
+
+
+def _probe_seq(page: Page, want: int) -> None:
+    page.wait_for_function(
+        f"document.querySelector('[data-testid=probe-tick]')?.dataset.seq === '{want}'",
+        timeout=10_000,
+    )
+
+
+def test_the_probe_reads_the_replayed_tick_by_element(
+    review: str,
+    recorded: Recorded,  # noqa: F811
+    open_page: Opener,
+) -> None:
+    """Hovering in replay shows the replayed tick's field by element, as the loop had it for
+    that tick (review mode has no live tick at all), and follows a step to the next tick."""
+    name = recorded.path.name
+    moment = next(t for t in recorded.published[320:] if t.fields and t.fields.kick_to)
+    after = recorded.published[recorded.published.index(moment) + 1]
+    page, errors = open_page(f"{review}/?token={TOKEN}&rec={name}&t={moment.t_ns}")
+    _wait_seq(page, moment.seq)
+    for live in (moment, after):
+        assert live.fields is not None
+        assert live.fields.kick_to is not None
+        ball = live.world.ball
+        assert ball is not None
+        iy, ix = live.world.field.cell_of(ball.x_m, ball.y_m)
+        _hover(page, *live.world.field.centre_of(iy, ix))
+        _probe_seq(page, live.seq)
+        cell = page.get_by_test_id("probe-cell")
+        assert (cell.get_attribute("data-iy"), cell.get_attribute("data-ix")) == (str(iy), str(ix))
+        total = round(float(live.fields.kick_to.total[iy, ix]), 4)
+        assert (
+            float(page.get_by_test_id("probe-total").get_attribute("data-value") or "nan") == total
+        )
+        for element, grid in live.fields.kick_to.elements:
+            shown = page.get_by_test_id(f"probe-element-{element}").get_attribute("data-value")
+            assert float(shown or "nan") == round(float(grid[iy, ix]), 4), element
+        page.keyboard.press("ArrowRight")  # the next tick: the probe follows it
+    assert not [e for e in errors if "503" not in e], errors  # review mode: no live routes
+
+
+def test_in_instant_replay_the_probe_reads_the_replayed_tick_not_the_live_one(
+    dashboard: Dashboard, open_page: Opener
+) -> None:
+    page, errors = open_page(f"{dashboard.url}/?token={TOKEN}")
+    expect(page.get_by_test_id("connection")).to_have_text("live")
+    page.wait_for_timeout(1500)
+    page.keyboard.press("i")
+    page.wait_for_function("document.querySelector('[data-testid=replay-panel]').dataset.seq")
+    page.keyboard.press("ArrowLeft")  # a step pauses the replay; the live match runs on
+    expect(page.get_by_test_id("replay-play")).to_have_attribute("data-playing", "false")
+    page.wait_for_timeout(300)
+    seq = _seq(page)
+    _hover(page, 0.0, 0.0)
+    _probe_seq(page, seq)
+    assert dashboard.console.loop.seq > seq + 30  # the live tick is another one
+    page.keyboard.press("i")
+    expect(page.get_by_test_id("connection")).to_have_text("live")
     assert not errors, json.dumps(errors)

@@ -66,6 +66,8 @@ const replay = mountReplay($("replay"), {
   live: () => !review,
   feedback,
 });
+// In replay the probe's exact values are the replayed tick's, not the live one's.
+probe.detailUrl = (key) => replay.fieldsUrl(key) ?? `/api/fields?key=${encodeURIComponent(key)}`;
 
 function setConnection(text: string, state: ConnectionState): void {
   const node = $("connection");

@@ -1,5 +1,6 @@
 // The hover probe: the value under the cursor in every overlay (from the stream's quantised
-// grids), and the active field's exact value by element (GET /api/fields, refreshed twice a second).
+// grids), and the active field's exact value by element, of the tick the page shows: the live one
+// (GET /api/fields, refreshed twice a second) or, in replay, the replayed one (``detailUrl``).
 
 import { type Api, el } from "./api.js";
 import type { FieldSpec } from "./geometry.js";
@@ -20,7 +21,9 @@ function fmt(value: number | undefined): string {
 export class Probe {
   /** The hovered cell [iy, ix], or null off the field. */
   cell: [number, number] | null = null;
-  private detail: (FieldDetail & { fetched_ms: number }) | null = null;
+  private detail: (FieldDetail & { fetched_ms: number; url: string }) | null = null;
+  /** Where the exact values of a field key are read; replay points it at the replayed tick. */
+  detailUrl: (key: string) => string = (key) => `/api/fields?key=${encodeURIComponent(key)}`;
   private pending = false;
   private field: FieldSpec | null = null;
   private overlays: Overlays | null = null;
@@ -48,12 +51,12 @@ export class Probe {
     this.detail = null;
   }
 
-  private async fetchDetail(key: string): Promise<void> {
+  private async fetchDetail(url: string): Promise<void> {
     if (this.pending) return;
     this.pending = true;
     try {
-      const out = await this.api.get<FieldDetail>(`/api/fields?key=${encodeURIComponent(baseKey(key))}`);
-      this.detail = { ...out, fetched_ms: performance.now() };
+      const out = await this.api.get<FieldDetail>(url);
+      this.detail = { ...out, fetched_ms: performance.now(), url };
     } catch {
       this.detail = null;
     } finally {
@@ -88,12 +91,13 @@ export class Probe {
     const active = overlays.active;
     if (active) {
       const base = baseKey(active);
+      const url = this.detailUrl(base);
       const detail = this.detail;
-      const fresh = detail && detail.key === base && performance.now() - detail.fetched_ms < FRESH_MS;
-      if (!fresh) void this.fetchDetail(active);
-      if (detail && detail.key === base) {
+      const fresh = detail && detail.url === url && performance.now() - detail.fetched_ms < FRESH_MS;
+      if (!fresh) void this.fetchDetail(url);
+      if (detail && detail.url === url) {
         const parsed = parseKey(active);
-        rows.push(el("div", { class: "probe-head", text: `${base} by element (tick ${detail.seq}):` }));
+        rows.push(el("div", { class: "probe-head", "data-testid": "probe-tick", "data-seq": String(detail.seq), text: `${base} by element (tick ${detail.seq}):` }));
         for (const [name, grid] of Object.entries(detail.elements)) {
           const mark = parsed.element === name ? " ◀" : "";
           rows.push(el("div", { class: "probe-row", "data-testid": `probe-element-${name}`, "data-value": String(grid[iy]?.[ix]) }, el("span", { text: name + mark }), el("b", { text: fmt(grid[iy]?.[ix]) })));

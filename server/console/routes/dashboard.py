@@ -12,8 +12,7 @@ from server import __version__
 from server.console import schemas, views
 from server.console.presets import PresetError, PresetStore
 from server.console.routes.deps import Authorised, ConsoleDep, in_loop
-from server.maps.inspect import FieldKeyError, parse_field_key, select_field
-from server.maps.planner import inspect_fields
+from server.maps.inspect import FieldKeyError, parse_field_key
 from server.sim.live import MAX_SPEED
 from server.sim.opponents import LAYOUTS
 
@@ -50,20 +49,10 @@ def fields(console: ConsoleDep, key: Annotated[str, Query(max_length=80)]) -> sc
     tick = console.loop.latest
     if tick is None:
         raise HTTPException(status.HTTP_503_SERVICE_UNAVAILABLE, "no tick yet; try again")
-    # The reference on the tick's own world and parameters: the fields the stream showed.
-    found = select_field(inspect_fields(tick.world, tick.params, wanted={parsed.field_id}), parsed)
-    if found is None:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"{key}: no such field this tick")
-    elements = {name: grid.round(4).tolist() for name, grid in found.elements}
-    if parsed.element is not None and parsed.element not in elements:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"{key}: no element {parsed.element!r}")
-    return schemas.FieldDetail(
-        key=str(parsed),
-        seq=tick.seq,
-        chosen=found.chosen,
-        total=found.total.round(4).tolist(),
-        elements=elements,
-    )
+    try:
+        return views.field_detail(tick, parsed)
+    except views.NoSuchFieldError as error:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(error)) from None
 
 
 @router.get("/params/log")

@@ -15,6 +15,7 @@ from typing import Annotated
 from fastapi import (
     APIRouter,
     Depends,
+    FastAPI,
     HTTPException,
     Query,
     Request,
@@ -30,6 +31,7 @@ from server.console.routes.deps import Authorised
 from server.console.security import origin_allowed
 from server.console.stream import accept_keys
 from server.console.ticks import LoopEvent
+from server.maps.inspect import FieldKeyError, parse_field_key
 from server.maps.params import ParamError
 from server.recording import series, whatif
 from server.recording.catalogue import RecordingError
@@ -137,6 +139,34 @@ async def frame(
     )
 
 
+@router.get("/api/recordings/{name}/fields")
+async def fields_at(
+    name: str,
+    request: Request,
+    key: Annotated[str, Query(max_length=80)],
+    t_ns: Annotated[int, Query(ge=0)],
+) -> schemas.FieldDetail:
+    """A working field of the replayed tick at or before ``t_ns`` (of a recording, or of the
+    live backlog: ``live``), exactly, by element: the hover probe's values in replay."""
+    try:
+        parsed = parse_field_key(key)
+    except FieldKeyError as error:
+        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, str(error)) from None
+    try:
+        source = await asyncio.to_thread(_source, request.app, name)
+        tick = await asyncio.to_thread(source.tick_at, t_ns)
+    except NoSuchRecordingError as error:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(error)) from None
+    except RecordingError as error:
+        raise HTTPException(status.HTTP_409_CONFLICT, str(error)) from None
+    if tick is None:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"{name}: no ticks recorded")
+    try:
+        return await asyncio.to_thread(views.field_detail, tick, parsed)
+    except views.NoSuchFieldError as error:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, str(error)) from None
+
+
 @router.post("/api/recordings/{name}/whatif")
 async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> schemas.WhatIfOut:
     """Re-plan the recorded worlds with ``params`` on top; with ``{}`` nothing changes."""
@@ -224,14 +254,15 @@ async def bookmark(name: str, body: schemas.BookmarkIn, library: LibraryDep) -> 
 # --- WS /ws/replay -------------------------------------------------------------------------------
 
 
-def _source(websocket: WebSocket, name: str) -> FrameSource:
+def _source(app: FastAPI, name: str) -> FrameSource:
+    """The recording ``name`` names, or the live backlog (``live``: instant replay)."""
     if name == LIVE:
-        console = getattr(websocket.app.state, "console", None)
+        console = getattr(app.state, "console", None)
         if console is None:
             raise NoSuchRecordingError("no live match here (review mode)")
         backlog: FrameSource = console.backlog
         return backlog
-    library: Library | None = getattr(websocket.app.state, "library", None)
+    library: Library | None = getattr(app.state, "library", None)
     if library is None:
         raise NoSuchRecordingError("no recordings are served")
     return library.reader(name)
@@ -245,7 +276,7 @@ async def replay(websocket: WebSocket, name: str = "") -> None:
         return
     await websocket.accept()
     try:
-        source = await asyncio.to_thread(_source, websocket, name)
+        source = await asyncio.to_thread(_source, websocket.app, name)
     except (NoSuchRecordingError, RecordingError) as error:
         await websocket.send_text(_error(str(error)))
         await websocket.close(code=status.WS_1008_POLICY_VIOLATION)

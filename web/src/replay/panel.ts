@@ -242,6 +242,13 @@ export class ReplayPanel implements FrameListener {
     this.writeUrl(false);
   }
 
+  /** Where the probe reads a field's exact values while a replay is open (the tick under the
+   * cursor), or null: the live tick's. */
+  fieldsUrl(key: string): string | null {
+    if (this.name === null) return null;
+    return `/api/recordings/${encodeURIComponent(this.name)}/fields?key=${encodeURIComponent(key)}&t_ns=${this.cursor_ns}`;
+  }
+
   // --- controls -----------------------------------------------------------------------------
 
   seek(t_ns: number): void {
