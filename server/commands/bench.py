@@ -1,4 +1,4 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,league,replay,tune,all}``: the
+"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,league,replay,replay-page,tune,all}``: the
 benchmarks (server/benchmarks/), installed with the package so the command works wherever it is
 installed."""
 
@@ -22,6 +22,7 @@ BENCHMARKS: dict[str, str] = {
     "shutdown": "server.benchmarks.shutdown",
     "league": "server.benchmarks.league",
     "replay": "server.benchmarks.replay",
+    "replay-page": "server.benchmarks.replay_page",
     "tune": "server.benchmarks.tune",
 }
 
