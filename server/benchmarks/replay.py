@@ -5,7 +5,9 @@ A minute of a simulated match is played through the real loop once; a 10-minute 
 that minute written ten times over (times and sequence numbers moved on), through the real
 recorder. Baselines, in the same run: an append to a list (the floor for handing a tick on), a
 linear read of the file from its start up to the time asked for (seeking without the index),
-and reading the same ticks without planning them (the floor for what-if).
+and reading the same ticks without planning them (the floor for what-if). What-if runs as the
+console runs it: in worker processes, one per core, warm (the first run, which starts them, and
+one process alone are reported beside).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from server.console.ticks import Tick
 from server.recording import topics, whatif
 from server.recording.backlog import Backlog, TickTee
 from server.recording.reader import RecordingReader
+from server.recording.whatif_pool import WhatIfPool, default_workers
 from server.recording.writer import FIELDS_EVERY_TICKS, Recorder
 from server.snapshot import world_to_dict
 
@@ -146,7 +149,18 @@ def cases(quick: bool) -> list[Case]:
             read_us = (time.perf_counter_ns() - start) / 1e3
             start = time.perf_counter_ns()
             result = whatif.replan(reader.plans(), reader.params_at, {})
-            whatif_us = (time.perf_counter_ns() - start) / 1e3
+            alone_us = (time.perf_counter_ns() - start) / 1e3
+            pool = WhatIfPool(default_workers(live=False))
+            try:
+                start = time.perf_counter_ns()
+                pooled = pool.replan(reader, None, None, {})
+                cold_us = (time.perf_counter_ns() - start) / 1e3
+                start = time.perf_counter_ns()
+                pooled = pool.replan(reader, None, None, {})
+                whatif_us = (time.perf_counter_ns() - start) / 1e3
+            finally:
+                pool.close()
+            assert (pooled.planned, pooled.changed) == (result.planned, result.changed)
     naive_bytes = len(orjson.dumps(world_to_dict(minute[-1].world)))
     plans = result.planned
     scale = 36_000 / max(plans, 1)
@@ -180,14 +194,18 @@ def cases(quick: bool) -> list[Case]:
             extra={"seek_p50_us": round(float(np.percentile(seeks, 50)), 1), "seeks": len(seeks)},
         ),
         Case(
-            f"what-if over {copies} min at 60 Hz ({plans} plans), read + re-plan",
+            f"what-if over {copies} min at 60 Hz ({plans} plans), read + re-plan, "
+            f"{pool.workers} worker processes (warm)",
             whatif_us,
             "reading the same ticks, no planning",
             read_us,
             target_us=5_000_000.0 / scale,
             extra={
                 "changed": result.changed,
-                "per_plan_us": round((whatif_us - read_us) / max(plans, 1), 1),
+                "workers": pool.workers,
+                "one_process_us": round(alone_us, 1),
+                "one_process_per_plan_us": round(alone_us / max(plans, 1), 1),
+                "first_run_with_worker_start_us": round(cold_us, 1),
                 "projected_36000_plans_s": round(whatif_us * scale / 1e6, 2),
             },
         ),

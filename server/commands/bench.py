@@ -1,6 +1,6 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,league,replay,replay-page,tune,all}``: the
-benchmarks (server/benchmarks/), installed with the package so the command works wherever it is
-installed."""
+"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,league,replay,replay-page,tune,
+all}``: the benchmarks (server/benchmarks/), installed with the package so the command works
+wherever it is installed."""
 
 from __future__ import annotations
 

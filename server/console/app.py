@@ -25,6 +25,7 @@ from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
 from server.recording.library import Library
+from server.recording.whatif_pool import default_workers
 from server.tune.service import TuneService
 
 Builder = Callable[[ConsoleSettings], Console]
@@ -50,7 +51,11 @@ def create_app(
                 review.close()
             return
         console = await asyncio.to_thread(build, settings)
-        library = Library(settings.record, current=lambda: console.recorder)
+        library = Library(
+            settings.record,
+            current=lambda: console.recorder,
+            whatif_workers=default_workers(live=True),  # a core left to the match loop
+        )
         app.state.library = library
         console.hub.attach(asyncio.get_running_loop())
         console.loop.start_thread()

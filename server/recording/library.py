@@ -21,6 +21,7 @@ from server.console.ticks import LoopEvent
 from server.recording import catalogue
 from server.recording.catalogue import RecordingError, RecordingInfo
 from server.recording.reader import RecordingReader
+from server.recording.whatif_pool import WhatIfPool, default_workers
 from server.recording.writer import PART_SUFFIX, Recorder
 
 NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,200}\.mcap(\.part)?$")
@@ -48,6 +49,7 @@ class Library:
         *,
         only: str | None = None,
         current: Callable[[], Recorder | None] = lambda: None,
+        whatif_workers: int | None = None,
     ) -> None:
         self.directory = None if directory is None else directory.resolve()
         self.only = only
@@ -56,6 +58,9 @@ class Library:
         self._lock = threading.Lock()
         self._infos: dict[Path, tuple[tuple[int, int], Entry]] = {}
         self._readers: dict[Path, tuple[tuple[int, int], RecordingReader]] = {}
+        workers = default_workers(live=False) if whatif_workers is None else whatif_workers
+        self.whatif = WhatIfPool(workers)
+        """What-if over long ranges, in worker processes started on the first one."""
 
     # --- names -------------------------------------------------------------------------------
 
@@ -153,6 +158,7 @@ class Library:
             readers, self._readers = self._readers, {}
         for _, reader in readers.values():
             reader.close()
+        self.whatif.close()
 
     # --- events and bookmarks ---------------------------------------------------------------
 

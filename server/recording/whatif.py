@@ -126,3 +126,20 @@ def replan(
             else:
                 out.truncated = True
     return out
+
+
+def merged(parts: Iterable[WhatIf]) -> WhatIf:
+    """The answers of consecutive slices of a range as one (frames in order, at most
+    ``FRAMES_KEPT``; counts added up)."""
+    out = WhatIf()
+    for part in parts:
+        room = FRAMES_KEPT - len(out.frames)
+        out.frames.extend(part.frames[:room])
+        out.truncated = out.truncated or part.truncated or len(part.frames) > room
+        out.planned += part.planned
+        out.changed += part.changed
+        for rid, n in part.per_robot_planned.items():
+            out.per_robot_planned[rid] = out.per_robot_planned.get(rid, 0) + n
+        for rid, n in part.per_robot_changed.items():
+            out.per_robot_changed[rid] = out.per_robot_changed.get(rid, 0) + n
+    return out

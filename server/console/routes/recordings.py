@@ -186,9 +186,7 @@ async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> sch
         lo, hi = body.from_ns, body.to_ns
         if lo is not None and hi is not None and hi < lo:
             raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, "to_ns is before from_ns")
-        result = await asyncio.to_thread(
-            lambda: whatif.replan(reader.plans(lo, hi), reader.params_at, body.params)
-        )
+        result = await asyncio.to_thread(library.whatif.replan, reader, lo, hi, body.params)
     return schemas.WhatIfOut.model_validate(result.as_dict())
 
 
