@@ -1,7 +1,8 @@
 """What a crash leaves of a recording: ``serve`` killed with SIGKILL at random moments, each
-``.part`` recovered with ``maps-console recordings recover``; and a finished recording torn at
-random offsets, each tail recovered. The recorder flushes about every second, so a kill loses
-at most the last second or so, and a torn file at most the chunk being written."""
+``.part`` recovered with ``maps-console recordings recover`` and opened for replay; and a
+finished recording torn at random offsets, each tail recovered. The recorder flushes every half
+second, so a kill loses at most the last second, and a torn file at most the chunk being
+written."""
 
 from __future__ import annotations
 
@@ -18,13 +19,14 @@ from mcap.reader import make_reader
 from mcap.records import Chunk, MessageIndex
 from mcap.stream_reader import StreamReader
 
-from server.recording.catalogue import RecordingError, recover
+from server.recording.catalogue import RecordingError, info, recover
+from server.recording.reader import RecordingReader
 from tests.console.servers import ServeProcess
 from tests.faults.battery import FaultRecorder, count
 
 pytestmark = [pytest.mark.slow, pytest.mark.faults]
-KILL_LOSS_S = 2.0
-"""A flush every second, plus the writer queue's latency on a busy machine."""
+KILL_LOSS_S = 1.0
+"""The promise (DESIGN.md §7): the writer flushes every half second, the rest is its queue."""
 
 
 def _recover_cli(part: Path) -> dict[str, object]:
@@ -40,34 +42,40 @@ def _recover_cli(part: Path) -> dict[str, object]:
 
 
 @pytest.mark.timeout(1800)  # 30 starts of serve on a busy machine
-def test_serve_killed_at_random_moments_leaves_recoverable_recordings(
+def test_a_killed_console_s_recording_is_whole_up_to_its_last_second(
     tmp_path: Path, faults: FaultRecorder
 ) -> None:
-    """serve killed with SIGKILL at random moments: every .part recovers."""
-    kills = count(2, 30)
+    """serve killed with SIGKILL at random moments: every .part recovers with the command, opens
+    for replay by its index, holds every tick from the first to its last without a gap, and its
+    last tick is at most a second before the kill."""
+    kills = count(3, 30)
     rng = random.Random(9)
     losses_s = []
     for i in range(kills):
         folder = tmp_path / f"run{i}"
         with ServeProcess("--record", str(folder), "--viser-port", "-1") as server:
-            time.sleep(rng.uniform(1.0, 4.0))
-            killed_ns = time.monotonic_ns()
+            time.sleep(rng.uniform(1.0, 4.0))  # a random moment of the match
+            killed_ns = time.monotonic_ns()  # the console's log times are this same clock
             server.process.send_signal(signal.SIGKILL)
             server.process.wait(10)
         (part,) = folder.glob("*.mcap.part")
+        assert info(part).status == "unfinished"
         recovered = _recover_cli(part)
         assert recovered["finished"] is True
-        assert int(recovered["messages"]) > 0  # type: ignore[call-overload]
-        with Path(str(recovered["path"])).open("rb") as stream:
-            summary = make_reader(stream).get_summary()
-        assert summary is not None and summary.statistics is not None
-        losses_s.append((killed_ns - summary.statistics.message_end_time) / 1e9)
-    assert max(losses_s) < KILL_LOSS_S, losses_s
+        assert recovered["status"] == "recovered"
+        with RecordingReader(Path(str(recovered["path"]))) as reader:
+            seqs = [rec.seq for rec in reader.records()]
+            last = reader.tick_at(reader.end_ns)
+        assert seqs == list(range(seqs[0], seqs[0] + len(seqs))), "a tick is missing"
+        assert last is not None
+        assert last.seq == seqs[-1]
+        losses_s.append((killed_ns - last.t_ns) / 1e9)
+    assert max(losses_s) <= KILL_LOSS_S, losses_s
     faults.row(
-        "kill -9 of serve at a random moment, then recordings recover",
+        "a killed console s recording recovers whole to its last second",
         kills,
         f"at most the last {max(losses_s):.2f} s",
-        f"< {KILL_LOSS_S:g} s",
+        f"<= {KILL_LOSS_S:g} s",
     )
 
 
