@@ -1,5 +1,5 @@
-"""What-if over a long range in worker processes: the range cut into one time slice per worker,
-each re-planned by ``whatif.replan`` from the file in its own process, the answers merged in
+"""What-if over a long range in worker processes: the range cut into time slices (a few per
+worker), each re-planned by ``whatif.replan`` from the file in a worker, the answers merged in
 order (the same answer as one process gives: each tick is re-planned from its own recorded
 memory, so slices are independent).
 
@@ -22,6 +22,9 @@ from server.recording.reader import RecordingReader
 
 SLICE_MIN_NS = 30_000_000_000
 """A range shorter than this per worker (30 s, 1800 plans) is not worth a round trip."""
+
+SLICES_PER_WORKER = 4
+"""More slices than workers: a worker slowed by a busy core takes fewer, none waits long for it."""
 
 _readers: dict[tuple[str, int, int], RecordingReader] = {}
 """A worker's open readers, by path, size and modification time."""
@@ -77,8 +80,8 @@ class WhatIfPool:
         """``whatif.replan`` over [lo, hi] of ``reader``'s file, in slices when it is long."""
         start = reader.start_ns if lo is None else max(lo, reader.start_ns)
         end = reader.end_ns if hi is None else min(hi, reader.end_ns)
-        slices = min(self.workers, max(1, (end - start) // self.slice_min_ns))
-        pool = self._executor() if slices > 1 else None
+        slices = min(SLICES_PER_WORKER * self.workers, max(1, (end - start) // self.slice_min_ns))
+        pool = self._executor() if slices > 1 and self.workers > 1 else None
         if pool is None:
             return whatif.replan(reader.plans(lo, hi), reader.params_at, overrides)
         bounds = [start + (end + 1 - start) * k // slices for k in range(slices + 1)]
