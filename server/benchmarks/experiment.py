@@ -27,6 +27,9 @@ from server.benchmarks.sim import _realtime_case
 from server.maps.params import DEFAULT_PARAMS
 from server.sim.session import SessionConfig, build_match, run_sessions, session_configs
 
+PROFILES_HEADING = "## Robot profiles"
+"""Where the profile section begins (``--tables-only`` keeps it from there to the failures)."""
+
 PAPER_ON = {
     "goals_for": [8, 7, 6, 6, 6],
     "goals_against": [0, 0, 0, 0, 0],
@@ -336,6 +339,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sensitivity-sessions", type=int, default=4)
     parser.add_argument("--sensitivity-minutes", type=float, default=2.0)
     parser.add_argument("--output", type=Path, default=Path("docs/experiments.md"))
+    parser.add_argument(
+        "--tables-only",
+        action="store_true",
+        help="regenerate Tables 1 and 2 only; keep the document's robot-profile section as it is",
+    )
     args = parser.parse_args(argv)
     configs = []
     for coordination in (True, False):
@@ -357,27 +365,30 @@ def main(argv: list[str] | None = None) -> int:
         session_configs(variant_base, min(args.variant_sessions, args.sessions)),
         workers=args.workers,
     )
-    by_profile, sensitivity = profiles.run_all(
-        {"on": on, "off": off},
-        args.sessions,
-        args.layout_sessions,
-        args.minutes,
-        args.sensitivity_sessions,
-        args.sensitivity_minutes,
-        args.workers,
-    )
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    figure = args.output.with_name("experiments-sessions.png")
-    profiles.plot_sessions(by_profile, figure)
+    old = args.output.read_text(encoding="utf-8") if args.output.exists() else ""
     document = render(on, off, args, wall_s, realtime, evidence, variant)
-    document += "\n" + profiles.profile_section(
-        by_profile, sensitivity, args.sensitivity_minutes, figure
-    )
-    if args.output.exists():  # keep the section benchmarks.failure_experiment writes
-        old = args.output.read_text(encoding="utf-8")
-        if FAILURES_START in old and FAILURES_END in old:
-            kept = FAILURES_START + old.partition(FAILURES_START)[2].partition(FAILURES_END)[0]
-            document = document.rstrip("\n") + "\n\n" + kept + FAILURES_END + "\n"
+    if args.tables_only and PROFILES_HEADING in old:
+        kept = PROFILES_HEADING + old.partition(PROFILES_HEADING)[2].partition(FAILURES_START)[0]
+        document += "\n" + kept.rstrip("\n") + "\n"
+    else:
+        by_profile, sensitivity = profiles.run_all(
+            {"on": on, "off": off},
+            args.sessions,
+            args.layout_sessions,
+            args.minutes,
+            args.sensitivity_sessions,
+            args.sensitivity_minutes,
+            args.workers,
+        )
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        figure = args.output.with_name("experiments-sessions.png")
+        profiles.plot_sessions(by_profile, figure)
+        document += "\n" + profiles.profile_section(
+            by_profile, sensitivity, args.sensitivity_minutes, figure
+        )
+    if FAILURES_START in old and FAILURES_END in old:  # benchmarks.failure_experiment's section
+        kept = FAILURES_START + old.partition(FAILURES_START)[2].partition(FAILURES_END)[0]
+        document = document.rstrip("\n") + "\n\n" + kept + FAILURES_END + "\n"
     args.output.write_text(document, encoding="utf-8")
     print(f"wrote {args.output} ({2 * args.sessions} sessions in {wall_s:.0f} s)")
     return 0

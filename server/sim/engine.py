@@ -25,7 +25,7 @@ from server.sim.opponents import BLOCK_LAYOUTS, CHASER_KICKOFF, LAYOUTS, ChaserT
 from server.sim.physics import Physics, PhysicsConfig
 from server.sim.referee import Event, Referee, RefereeConfig
 from server.sim.restarts import HOME_KICKOFF, free_ball, kickoff
-from server.world import Ball, HomeRobot, Opponent, Plan, Role, WorldState
+from server.world import Ball, HomeRobot, Opponent, Plan, RobotHealth, Role, WorldState
 
 ROLES: tuple[Role, ...] = (
     Role.GOALIE,
@@ -136,6 +136,8 @@ class Match:
         self.events: list[tuple[float, Event]] = []
         self._seen: deque[WorldState] = deque()
         goalie_fw = _goalie_config(cfg.firmware)
+        self.keeper = ROLES.index(Role.GOALIE)
+        """The robot whose firmware may enter the goal area (``_name_keeper``)."""
         self.firmware = [
             Firmware(i, goalie_fw if role is Role.GOALIE else cfg.firmware)
             for i, role in enumerate(ROLES)
@@ -283,6 +285,7 @@ class Match:
             else:
                 plan = self.plan_fn(world)
                 self.last_plan = plan
+                self._name_keeper(plan)
                 frame = frame_from_plan(plan, world, seq=self.seq, t_ms=t_ms)
             self.send_bytes(encode(frame))
         if self.chaser is not None:
@@ -298,6 +301,26 @@ class Match:
                 fw.receive(opp_frame, self.now_ns)
         if self.hold_s <= 0.0:
             self._sample(truth)
+
+    def _name_keeper(self, plan: Plan) -> None:
+        """The plan's live goalie is the keeper the referee lets into the goal area (a team may
+        name a new one, as reallocation does when its goalie fails); only one robot at a time."""
+        keeper = next(
+            (
+                r.id
+                for r in plan.robots
+                if r.role is Role.GOALIE
+                and r.health is not RobotHealth.FAILED
+                and 0 <= r.id < len(self.firmware)
+                and r.id not in self.failed
+            ),
+            None,
+        )
+        if keeper is None or keeper == self.keeper:
+            return
+        self.firmware[self.keeper].designate_keeper(False)
+        self.firmware[keeper].designate_keeper(True)
+        self.keeper = keeper
 
     def send_bytes(self, data: bytes) -> None:
         """The host's radio: at once without a baud rate, else on the air in its frame time."""

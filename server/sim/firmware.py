@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -157,6 +157,16 @@ class Firmware:
         self._progress_ref: tuple[int, float, float, float] | None = None
         self._backoff_until_ns = 0
         self._backoff_sign = 1.0
+
+    def designate_keeper(self, keeper: bool) -> None:
+        """Let this robot into its own goal area, or keep it out: the team's keeper is the one
+        robot the rules let in, and a team may name another (the league's game controller takes a
+        new keeper id), as reallocation does when the goalie fails."""
+        if keeper is self.config.may_enter_goal_area:
+            return
+        self.config = replace(self.config, may_enter_goal_area=keeper)
+        self._nav_args = _navigation_args(self.config)
+        self._goto_target = self._clamp_target(*self._target)
 
     # --- the radio side ----------------------------------------------------------------------
 

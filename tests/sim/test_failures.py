@@ -4,6 +4,7 @@ task passes to another robot; without it, MAPS cannot reallocate (paper 4.1)."""
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 
@@ -11,6 +12,7 @@ import pytest
 
 from server.sim.failures import Failure, parse_failures, run_with_failures
 from server.sim.session import SessionConfig, build_match, run_session
+from server.world import RobotHealth, Role
 
 
 def test_a_failed_defenders_task_is_covered_only_with_reallocation() -> None:
@@ -64,3 +66,26 @@ def test_match_cli_reports_the_failures() -> None:
     assert session["failures"] == 1 and len(session["cover_s"]) == 1
     assert out["config"]["failures"] == ["goalie@3"]
     assert out["config"]["params_changed"] == {}
+
+
+def test_the_goalies_replacement_reaches_the_goalies_post() -> None:
+    # The goalie dies out of its goal; reallocation names another robot goalie, and the referee
+    # lets the new keeper into the goal area (one keeper at a time), so it stands on the
+    # goalie's line, not at the area's front edge where a field robot's firmware stops it.
+    config = SessionConfig(opponents="stationary", minutes=0.5, reallocation=True)
+    match = build_match(config)
+    run_with_failures(match, (), 6.0)  # after the opening goals' kick-offs
+    match.failed.add(0)
+    match.physics.teleport_home(0, -1.0, 0.55, 0.0)  # free, and away from the goalie's post
+    run_with_failures(match, (), 14.0)
+    plan = match.last_plan
+    assert plan is not None
+    assert plan.for_robot(0).health is RobotHealth.FAILED
+    keeper = next(r for r in plan.robots if r.role is Role.GOALIE and r.id != 0)
+    assert match.keeper == keeper.id
+    assert match.firmware[keeper.id].config.may_enter_goal_area
+    assert not match.firmware[0].config.may_enter_goal_area
+    pose = match.physics.home_pose(keeper.id)
+    area_front_x_m = -match.field.half_length_m + 0.25
+    assert pose.x_m < area_front_x_m - 0.1  # well inside the goal area, where a field robot stops
+    assert math.dist((pose.x_m, pose.y_m), (keeper.target_x_m, keeper.target_y_m)) < 0.05
