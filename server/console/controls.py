@@ -67,6 +67,11 @@ class SimControls(Protocol):
         """The referee's events (kind, detail) since the last call."""
         ...
 
+    def name_keeper(self, plan: Plan) -> None:
+        """Tell the referee which robot keeps goal (the plan's live goalie): the one robot the
+        goal area lets in, which changes when reallocation replaces a failed goalie."""
+        ...
+
     def status(self) -> SimStatus: ...
 
 

@@ -26,6 +26,7 @@ from server.console.seeing import Seeing, VisionGate
 from server.console.ticks import LoopEvent, Publisher, RunState, Tick, TickRecorder
 from server.console.timings import StageTimings
 from server.maps.control_arm import control_arm_plan
+from server.maps.health import health_events
 from server.maps.params import DEFAULT_PARAMS, Params
 from server.maps.planner import Inspection, Planner
 from server.radio.interface import RadioLink
@@ -84,6 +85,8 @@ class MatchLoop(MatchControl):
         self._last_halt_ns: int | None = None
         self._recent: deque[LoopEvent] = deque(maxlen=EVENTS_KEPT)
         self._tick_events: list[LoopEvent] = []
+        self._last_planned: Plan | None = None
+        """The planner's last plan, for the health and role changes the next one makes."""
 
     # --- what other threads read or ask for ------------------------------------------------------
 
@@ -228,6 +231,9 @@ class MatchLoop(MatchControl):
                 return control_arm_plan(world), None
             inspect = self.publisher.wanted_fields() if self.publisher is not None else False
             plan = self.planner.step(world, inspect=inspect)
+            for kind, detail in health_events(self._last_planned, plan):
+                self._event(kind, detail)
+            self._last_planned = plan
             return plan, self.planner.last_fields
         except Exception as error:  # a planner fault halts the robots, not the console
             self._event("planner_error", f"{type(error).__name__}: {error}")
@@ -241,6 +247,8 @@ class MatchLoop(MatchControl):
         go = self.state is RunState.RUNNING and not (gate.stale or holding or gate.source_ended)
         if go and plan is not None:
             self.radio.send(plan, world)
+            if self.sim is not None:
+                self.sim.name_keeper(plan)
             self._last_halt_ns = None
             return True
         if self._last_halt_ns is None or now_ns - self._last_halt_ns >= HALT_REPEAT_NS:

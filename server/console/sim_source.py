@@ -24,7 +24,7 @@ from server.sim.opponents import LAYOUTS
 from server.sim.profile import PROFILES
 from server.vision.calibration import Calibration
 from server.vision.sources import CapturedFrame
-from server.world import WorldState
+from server.world import Plan, WorldState
 
 
 class SimSource:
@@ -146,6 +146,10 @@ class SimSource:
         ]
         self._events_seen = len(events)
         return new
+
+    def name_keeper(self, plan: Plan) -> None:
+        with self._lock:
+            self.simulator.match.name_keeper(plan)
 
     def status(self) -> SimStatus:
         sim = self.simulator

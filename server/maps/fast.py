@@ -60,7 +60,7 @@ _last_static: list[tuple[FieldSpec, Params, FrameStatic]] = []
 many frames, and hashing a Params every frame costs more than the rest of the look-up."""
 
 
-def _frame_static(spec: FieldSpec, params: Params) -> FrameStatic:
+def frame_static(spec: FieldSpec, params: Params) -> FrameStatic:
     """``_static`` for the hot path, the last parameter set found by identity first."""
     if _last_static and _last_static[0][0] is spec and _last_static[0][1] is params:
         return _last_static[0][2]
@@ -87,7 +87,7 @@ def plan_frame(
     order), the kicker and the mode. ``penalties`` (metres) are added to robots' kick claims;
     ``roles``, if given, are the robots' roles this frame and the robots planned (the others
     are left out, as reallocation leaves a failed robot out)."""
-    xs, ys, base, masks, grid, weights, control = _frame_static(world.field, params)
+    xs, ys, base, masks, grid, weights, control = frame_static(world.field, params)
     home = world.home if roles is None else tuple(r for r in world.home if r.id in roles)
     role_of = {r.id: r.role for r in home} if roles is None else roles
     rows: list[float] = []

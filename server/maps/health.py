@@ -14,7 +14,7 @@ import math
 from collections.abc import Mapping
 from typing import NamedTuple
 
-from server.world import Command, RobotHealth, RobotPlan, WorldState
+from server.world import Command, Plan, RobotHealth, RobotPlan, WorldState
 
 PROGRESS_M = 0.10
 """Moving this far from where the robot was last seen making progress counts as progress."""
@@ -142,3 +142,27 @@ def _in_contact(world: WorldState, robot_id: int, x_m: float, y_m: float) -> boo
     others = [(r.x_m, r.y_m) for r in world.home if r.id != robot_id]
     others += [(o.x_m, o.y_m) for o in world.opponents]
     return any(math.dist((x_m, y_m), other) < CONTACT_M for other in others)
+
+
+def health_events(before: Plan | None, after: Plan) -> list[tuple[str, str]]:
+    """What changed in the team's health and roles between two plans, as (kind, detail) events
+    for the stream and the recording's ``/events`` (so a replay can jump to them): a robot going
+    bad (``health``: locked, failed, kick ineffective), one coming back from it (``recovered``),
+    and the roles given anew (``reallocation``). ``suspect`` alone comes and goes with a
+    contested ball and is not an event."""
+    events: list[tuple[str, str]] = []
+    was = {} if before is None else {r.id: r for r in before.robots}
+    moved = []
+    for robot in after.robots:
+        old = was.get(robot.id)
+        old_health = RobotHealth.OK if old is None else old.health
+        if robot.health in BAD and robot.health is not old_health:
+            events.append(("health", f"robot {robot.id} ({robot.role}): {robot.health}"))
+        elif old_health in BAD and robot.health not in BAD:
+            events.append(("recovered", f"robot {robot.id} ({robot.role}): {old_health} -> "
+                                        f"{robot.health}"))  # fmt: skip
+        if old is not None and old.role is not robot.role:
+            moved.append(f"robot {robot.id} {old.role} -> {robot.role}")
+    if moved:
+        events.append(("reallocation", ", ".join(moved)))
+    return events

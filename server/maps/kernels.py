@@ -177,6 +177,10 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
         shadows = np.zeros((n, ny, nx), dtype=np.bool_)
         count = np.zeros((ny, nx), dtype=np.int32)
         for j in range(n):
+            if j == kicker_at:
+                # The kicker is no occluder for support robots' clear path (docs/planner.md);
+                # it is never a focal robot, so its shadow is not needed at all.
+                continue
             shadow(shadows, j, count, xs, ys, grid, bx, by, points[j, 0], points[j, 1],
                    w[W_CLEAR_PATH_RADIUS])  # fmt: skip
         fixed = base
@@ -229,8 +233,6 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
                 if attack:
                     total = total + masks[role, iy, ix]
                     hidden = count[iy, ix] - shadows[i, iy, ix]
-                    if kicker_at >= 0 and kicker_at != i:
-                        hidden -= shadows[kicker_at, iy, ix]
                     total = total + (path_height if hidden > 0 else 0.0)
                 total = total + dish * (dx * dx + dy * dy)
                 if keep:

@@ -110,26 +110,27 @@ def plan_step(
     """
     start_ns = time.perf_counter_ns()
     memory = memory or _NO_MEMORY
+    if use_fast and world.ball is not None:
+        # Imported here, not at the top: the reference alone never loads numba.
+        from server.maps import fast_frame  # noqa: PLC0415
+
+        plan, next_memory = fast_frame.step(world, params, memory, start_ns)
+        if not inspect:
+            return PlanResult(plan, next_memory, None)
+        reallocated = next_memory.roles if params.reallocation >= 0.5 else None
+        planned = world if reallocated is None else _with_roles(world, reallocated)
+        return PlanResult(plan, next_memory, inspect_fields(planned, params, memory, inspect))
     watches = monitor(world, memory.watches or {}, memory.t_ns, memory.told or {})
     health = {robot_id: watch.health for robot_id, watch in watches.items()}
     penalties, roles, reallocated = None, memory.roles, None
     if params.reallocation >= 0.5:
         roles = reallocated = assign_roles(
-            world.field, world.home, health, memory.roles or {}, params, use_fast=use_fast
+            world.field, world.home, health, memory.roles or {}, params
         )
         doubted = [i for i, h in health.items() if h in DOUBTED and i in roles]
         penalties = dict.fromkeys(doubted, params.kicker_penalty_m) if doubted else None
-    if use_fast and world.ball is not None:
-        # Imported here, not at the top: the reference alone never loads numba.
-        from server.maps import fast  # noqa: PLC0415
-
-        robots, kicker, mode = fast.plan_frame(
-            world, world.ball, params, memory.mode, memory.kicker, penalties, reallocated
-        )
-        notes: tuple[str, ...] = ()
-    else:
-        planned = world if reallocated is None else _with_roles(world, reallocated)
-        robots, kicker, mode, notes = _reference_frame(planned, params, memory, penalties)
+    planned = world if reallocated is None else _with_roles(world, reallocated)
+    robots, kicker, mode, notes = _reference_frame(planned, params, memory, penalties)
     by_id = {r.id: r for r in robots}
     out = []
     for robot in world.home:

@@ -137,7 +137,7 @@ class Match:
         self._seen: deque[WorldState] = deque()
         goalie_fw = _goalie_config(cfg.firmware)
         self.keeper = ROLES.index(Role.GOALIE)
-        """The robot whose firmware may enter the goal area (``_name_keeper``)."""
+        """The robot whose firmware may enter the goal area (``name_keeper``)."""
         self.firmware = [
             Firmware(i, goalie_fw if role is Role.GOALIE else cfg.firmware)
             for i, role in enumerate(ROLES)
@@ -285,7 +285,7 @@ class Match:
             else:
                 plan = self.plan_fn(world)
                 self.last_plan = plan
-                self._name_keeper(plan)
+                self.name_keeper(plan)
                 frame = frame_from_plan(plan, world, seq=self.seq, t_ms=t_ms)
             self.send_bytes(encode(frame))
         if self.chaser is not None:
@@ -302,7 +302,7 @@ class Match:
         if self.hold_s <= 0.0:
             self._sample(truth)
 
-    def _name_keeper(self, plan: Plan) -> None:
+    def name_keeper(self, plan: Plan) -> None:
         """The plan's live goalie is the keeper the referee lets into the goal area (a team may
         name a new one, as reallocation does when its goalie fails); only one robot at a time."""
         keeper = next(
