@@ -42,8 +42,16 @@ class Case:
         return record
 
 
-def median_us(fn: Callable[[], object], *, min_time_s: float = 0.2, repeat: int = 7) -> float:
-    """Median wall time of one call of ``fn`` in microseconds.
+def median_us(
+    fn: Callable[[], object],
+    *,
+    min_time_s: float = 0.2,
+    repeat: int = 7,
+    clock: Callable[[], float] = time.perf_counter,
+) -> float:
+    """Median time of one call of ``fn`` in microseconds: wall time, or with
+    ``clock=time.thread_time`` the CPU time of the calling thread (what a computation costs,
+    which on a shared machine wall time overstates by the neighbours' share of the cores).
 
     Each of ``repeat`` samples runs ``fn`` in a batch long enough (about min_time_s / repeat) to
     swamp the timer's resolution; the median over samples resists a noisy neighbour.
@@ -55,10 +63,10 @@ def median_us(fn: Callable[[], object], *, min_time_s: float = 0.2, repeat: int 
     number = max(1, int(min_time_s / repeat / one_s))
     samples = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = clock()
         for _ in range(number):
             fn()
-        samples.append((time.perf_counter() - start) / number * 1e6)
+        samples.append((clock() - start) / number * 1e6)
     return statistics.median(samples)
 
 

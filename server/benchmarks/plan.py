@@ -4,12 +4,14 @@ reference in the same process, on 5v5 and 11v11 teams over 30x16, 120x64 and 300
 Each case cycles through a fixed set of random worlds (seeded), each held for a few frames with
 the robots drifting, so the ball, the kicker and the mode vary as in a match and the planner's
 memory (hysteresis, the health monitor, reallocation: all on) is carried; the median is over
-repeated batches.
+repeated batches. Times are the planning thread's CPU time (``time.thread_time``): a plan's cost,
+which wall time on a shared machine overstates by the neighbours' share of the cores.
 """
 
 from __future__ import annotations
 
 import itertools
+import time
 from dataclasses import replace
 from typing import Any
 
@@ -77,7 +79,7 @@ def _plan_case(worlds: list[WorldState], use_fast: bool, min_time_s: float) -> f
         result = plan_step(frames[k], DEFAULT_PARAMS, state["memory"], use_fast=use_fast)
         state["k"], state["memory"] = k + 1, result.memory
 
-    return median_us(run, min_time_s=min_time_s)
+    return median_us(run, min_time_s=min_time_s, clock=time.thread_time)
 
 
 def _all_fields_us(worlds: list[WorldState], min_time_s: float) -> float:
@@ -91,7 +93,7 @@ def _all_fields_us(worlds: list[WorldState], min_time_s: float) -> float:
         fast.plan_targets(world, ball, DEFAULT_PARAMS, 1, Mode.ATTACK)
         fast.plan_targets(world, ball, DEFAULT_PARAMS, None, Mode.DEFEND)
 
-    return median_us(run, min_time_s=min_time_s)
+    return median_us(run, min_time_s=min_time_s, clock=time.thread_time)
 
 
 def cases(quick: bool) -> list[Case]:

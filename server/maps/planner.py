@@ -302,6 +302,11 @@ def warm_up(params: Params = DEFAULT_PARAMS) -> None:
     for opponent_x_m in (0.4, 0.05):  # we control the ball, then they do
         world = WorldState(Ball(0.1, 0.0), home, (Opponent(opponent_x_m, 0.0),))
         plan_step(world, params)
+        # The frame whose roles the solver decides plans through Algorithm 1's own kernel.
+        from server.maps import fast  # noqa: PLC0415
+
+        assert world.ball is not None
+        fast.plan_frame(world, world.ball, params, None, None)
 
 
 class Planner:

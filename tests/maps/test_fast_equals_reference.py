@@ -81,6 +81,9 @@ def test_fast_and_reference_agree_with_the_monitor_and_reallocation_on(world, pa
             reference.plan.mode,
             reference.plan.kicker,
         )
+        # The memory too: the monitor's watches and the roles given, whatever path made them.
+        assert dict(fast_result.memory.watches or {}) == dict(reference.memory.watches or {})
+        assert dict(fast_result.memory.roles or {}) == dict(reference.memory.roles or {})
         fast_memory, reference_memory = fast_result.memory, reference.memory
         seen.update(r.health for r in fast_result.plan.robots)
         by_id = {r.id: r for r in fast_result.plan.robots}
