@@ -249,12 +249,15 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
         cells[f + 1, 0], cells[f + 1, 1] = best_iy, best_ix
         tx, ty = cell_target(xs[best_ix], ys[best_iy], attack, c)
         targets[f + 1, 0], targets[f + 1, 1] = tx, ty
-        _clear(regions, boxes, p_boxes, is_placed, n_home, n if attack else n_home, i)
         placed[i, 0], placed[i, 1] = tx, ty
-        is_placed[i] = True
-        _place(p_values, p_boxes, i, xs, ys, grid, tx, ty, height, radius)
         taken[n_taken, 0], taken[n_taken, 1] = tx, ty
         n_taken += 1
+        if f + 1 == focal.shape[0]:
+            is_placed[i] = True
+            break  # the last robot: no one is left to see its region at its target
+        _clear(regions, boxes, p_boxes, is_placed, n_home, n if attack else n_home, i)
+        is_placed[i] = True
+        _place(p_values, p_boxes, i, xs, ys, grid, tx, ty, height, radius)
 
 
 @nb.njit(cache=True)
