@@ -120,7 +120,10 @@ def monitor(
             health = RobotHealth.OK
         kick_since, kick_best = -1, math.inf
         if command is Command.KICK and ball is not None:
-            distance = hypot(x - ball.x_m, y - ball.y_m)
+            # Kept in the watch and compared with the fast path's: sqrt is rounded the same
+            # in Python and numba, hypot is not (they differ in the last bit now and then).
+            dx, dy = x - ball.x_m, y - ball.y_m
+            distance = math.sqrt(dx * dx + dy * dy)
             kick_since, kick_best = before.kick_since_ns, before.kick_best_m
             if kick_since < 0 or distance < kick_best - KICK_CLOSE_M:
                 kick_since, kick_best = t_ns, distance

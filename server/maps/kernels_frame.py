@@ -110,7 +110,8 @@ def monitor(home: F64, told: F64, opponents: F64, wi: I64, wf: F64, t_ns: int, r
             health = OK
         kick_since, kick_best = -1, math.inf
         if command == KICK and has_ball:
-            distance = math.hypot(x - bx, y - by)
+            dx, dy = x - bx, y - by
+            distance = math.sqrt(dx * dx + dy * dy)  # as the reference: hypot's last bit differs
             kick_since, kick_best = wi[i, WI_KICK_SINCE], wf[i, WF_KICK_BEST]
             if kick_since < 0 or distance < kick_best - KICK_CLOSE_M:
                 kick_since, kick_best = t_ns, distance
