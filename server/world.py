@@ -52,6 +52,14 @@ class RobotHealth(StrEnum):
     """A kicker that has not closed on the ball for a while."""
 
 
+def _all_finite_floats(*values: object) -> bool:
+    """The common case in one cheap pass: plain floats, all finite (x - x is 0 only then).
+
+    Worlds are built at every vision frame, so the full check below runs only when this fails.
+    """
+    return all(type(value) is float and value - value == 0.0 for value in values)
+
+
 def _check_finite(owner: str, **values: float) -> None:
     for name, value in values.items():
         if isinstance(value, bool) or not isinstance(value, int | float):
@@ -70,6 +78,8 @@ class Ball:
     """Time since the ball was last seen; 0 when seen in this frame."""
 
     def __post_init__(self) -> None:
+        if _all_finite_floats(self.x_m, self.y_m, self.vx_mps, self.vy_mps):
+            return
         _check_finite("ball", x=self.x_m, y=self.y_m, vx=self.vx_mps, vy=self.vy_mps)
 
 
@@ -86,6 +96,13 @@ class HomeRobot:
     """Time since the robot was last seen; 0 when seen in this frame."""
 
     def __post_init__(self) -> None:
+        if (
+            type(self.id) is int
+            and 0 <= self.id <= 255
+            and type(self.role) is Role
+            and _all_finite_floats(self.x_m, self.y_m, self.theta_rad, self.vx_mps, self.vy_mps)
+        ):
+            return
         if isinstance(self.id, bool) or not isinstance(self.id, int) or not 0 <= self.id <= 255:
             raise ValueError(f"robot id must be an integer in [0, 255], got {self.id!r}")
         _check_finite(
@@ -109,6 +126,8 @@ class Opponent:
     age_ns: int = 0
 
     def __post_init__(self) -> None:
+        if _all_finite_floats(self.x_m, self.y_m, self.vx_mps, self.vy_mps):
+            return
         _check_finite("opponent", x=self.x_m, y=self.y_m, vx=self.vx_mps, vy=self.vy_mps)
 
 

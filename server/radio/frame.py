@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from server.radio.cobs import CobsError, cobs_decode, cobs_encode
-from server.world import Command, Mode, Plan, WorldState
+from server.world import Command, Mode, Plan, RobotPlan, WorldState
 
 VERSION = 1
 FLAG_HALT_ALL = 0x01
@@ -45,6 +45,12 @@ class CrcError(FrameError):
     """The CRC does not match: the frame was corrupted on the way."""
 
 
+def _ints_within(low: int, high: int, *values: object) -> bool:
+    """The common case in one cheap pass (frames are built and decoded at every vision frame;
+    the full checks, with their messages, run only when this fails)."""
+    return all(type(value) is int and low <= value <= high for value in values)
+
+
 def _check_int(owner: str, value: object, low: int, high: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
         raise ValueError(f"{owner} must be an integer in [{low}, {high}], got {value!r}")
@@ -63,6 +69,21 @@ class RobotEntry:
     target_y_mm: int
 
     def __post_init__(self) -> None:
+        if (
+            type(self.id) is int
+            and 0 <= self.id <= 255
+            and type(self.cmd) is Command
+            and _ints_within(
+                I16_MIN,
+                I16_MAX,
+                self.x_mm,
+                self.y_mm,
+                self.theta_mrad,
+                self.target_x_mm,
+                self.target_y_mm,
+            )
+        ):
+            return
         _check_int("robot id", self.id, 0, 255)
         if not isinstance(self.cmd, Command):
             raise ValueError(f"robot {self.id}: cmd must be a Command, got {self.cmd!r}")
@@ -96,6 +117,8 @@ class RadioFrame:
         ids = [robot.id for robot in self.robots]
         if len(set(ids)) != len(ids):
             raise ValueError(f"robot ids in a frame must be unique, got {ids}")
+        if all(_ints_within(I16_MIN, I16_MAX, *xy) and len(xy) == 2 for xy in self.opponents_mm):
+            return
         for index, (x_mm, y_mm) in enumerate(self.opponents_mm):
             _check_int(f"opponent {index} x_mm", x_mm, I16_MIN, I16_MAX)
             _check_int(f"opponent {index} y_mm", y_mm, I16_MIN, I16_MAX)
@@ -234,7 +257,9 @@ def decode(data: bytes) -> RadioFrame:
 
 
 def _mm(value_m: float, low: int = I16_MIN) -> int:
-    return min(max(round(value_m * 1000.0), low), I16_MAX)
+    value = round(value_m * 1000.0)
+    # Clamp only when needed: built for every robot at every frame, and almost always inside.
+    return value if low <= value <= I16_MAX else min(max(value, low), I16_MAX)
 
 
 def _mrad(theta_rad: float) -> int:
@@ -254,9 +279,12 @@ def frame_from_plan(
     ``seq`` and ``t_ms`` wrap to their field widths.
     """
     robots = []
+    plans: dict[int, RobotPlan] = {}
+    for entry in plan.robots:
+        plans.setdefault(entry.id, entry)  # the first entry of an id, as Plan.for_robot has it
     for robot in sorted(world.home, key=lambda r: r.id)[:MAX_ENTRIES]:
         x_mm, y_mm = _mm(robot.x_m), _mm(robot.y_m)
-        planned = plan.for_robot(robot.id)
+        planned = plans.get(robot.id)
         cmd, tx_mm, ty_mm = Command.HALT, x_mm, y_mm
         if (
             planned is not None
@@ -264,7 +292,7 @@ def frame_from_plan(
             and math.isfinite(planned.target_x_m)
             and math.isfinite(planned.target_y_m)
         ):
-            cmd = Command(planned.command)
+            cmd = planned.command if type(planned.command) is Command else Command(planned.command)
             tx_mm, ty_mm = _mm(planned.target_x_m), _mm(planned.target_y_m)
             if cmd is Command.HALT:
                 tx_mm, ty_mm = x_mm, y_mm

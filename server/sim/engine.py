@@ -19,7 +19,7 @@ import numpy as np
 from server.radio.decoder import FrameDecoder
 from server.radio.frame import RadioFrame, encode, frame_from_plan, halt_frame
 from server.radio.link import wire_time_ns
-from server.sim.firmware import Firmware, FirmwareConfig
+from server.sim.firmware import Firmware, FirmwareConfig, FramePoints
 from server.sim.metrics import Metrics
 from server.sim.opponents import BLOCK_LAYOUTS, CHASER_KICKOFF, LAYOUTS, ChaserTeam
 from server.sim.physics import Physics, PhysicsConfig
@@ -74,10 +74,16 @@ class RadioConfig:
     newest plan waits to go (as ``server.radio.link.SerialLink`` sends)."""
 
     baud: int = 0
+    air_bytes: int = 0
+    """0: a frame is on the air for its own length; else for this many bytes (the length of
+    another system's packet carrying the same plan, e.g. the paper's, which it does not give).
+    The robots still receive and decode the real frame v1 bytes."""
 
     def __post_init__(self) -> None:
-        if isinstance(self.baud, bool) or not isinstance(self.baud, int) or self.baud < 0:
-            raise ValueError(f"radio baud must be an integer >= 0, got {self.baud!r}")
+        for name in ("baud", "air_bytes"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"radio {name} must be an integer >= 0, got {value!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -171,7 +177,6 @@ class Match:
 
     def _restarted(self) -> None:
         self.referee.restarted()
-        self.metrics.teleported()
         self._seen.clear()
         self.hold_s = self.config.referee.restart_hold_s
         if self.chaser is not None:
@@ -294,8 +299,9 @@ class Match:
                 opp_frame = RadioFrame(
                     opp_frame.seq, opp_frame.t_ms, True, opp_frame.ball_mm, opp_frame.robots, ()
                 )
+            points = FramePoints.of(opp_frame)
             for fw in self.opp_firmware:
-                fw.receive(opp_frame, self.now_ns)
+                fw.receive(opp_frame, self.now_ns, points)
         if self.hold_s <= 0.0:
             self._sample(truth)
 
@@ -319,15 +325,17 @@ class Match:
             (made_ns, data), self._waiting = self._waiting, None
             # Back to back while frames wait: the air is free again at the previous last byte.
             start_ns = max(self._air_free_ns, made_ns)
-            self._air_free_ns = start_ns + wire_time_ns(len(data), self.config.radio.baud)
+            radio = self.config.radio
+            self._air_free_ns = start_ns + wire_time_ns(radio.air_bytes or len(data), radio.baud)
             self._in_flight = (self._air_free_ns, data)
 
     def receive_bytes(self, data: bytes) -> None:
         """Radio bytes arriving at the robots (the simulator's end of the radio link)."""
         for frame in self.decoder.feed(data):
+            points = FramePoints.of(frame)
             for index, fw in enumerate(self.firmware):
                 if index not in self.failed:
-                    fw.receive(frame, self.now_ns)
+                    fw.receive(frame, self.now_ns, points)
 
     def _control_tick(self) -> None:
         physics = self.physics

@@ -12,6 +12,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from server.field import DEFAULT_FIELD, FieldSpec
 from server.radio.frame import RadioFrame
@@ -105,6 +106,28 @@ def _navigation_args(cfg: FirmwareConfig) -> tuple[float, ...]:
 
 
 @dataclass(frozen=True, slots=True)
+class FramePoints:
+    """A frame's robots and opponents in metres, worked out once for every robot that hears
+    the frame (the same broadcast reaches all of them)."""
+
+    ids: npt.NDArray[np.int64]
+    robots_xy: npt.NDArray[np.float64]
+    """(n, 2): each entry's pose, in the frame's order."""
+    opponents_xy: npt.NDArray[np.float64]
+    """(m, 2)."""
+
+    @classmethod
+    def of(cls, frame: RadioFrame) -> FramePoints:
+        robots = np.array([(e.x_mm, e.y_mm) for e in frame.robots], dtype=np.float64)
+        opponents = np.array(frame.opponents_mm, dtype=np.float64)
+        return cls(
+            np.array([e.id for e in frame.robots], dtype=np.int64),
+            robots.reshape(-1, 2) * 0.001,
+            opponents.reshape(-1, 2) * 0.001,
+        )
+
+
+@dataclass(frozen=True, slots=True)
 class WheelCommand:
     """What the firmware asks of the motors for the next control period."""
 
@@ -160,9 +183,10 @@ class Firmware:
 
     # --- the radio side ----------------------------------------------------------------------
 
-    def receive(self, frame: RadioFrame, now_ns: int) -> None:
+    def receive(self, frame: RadioFrame, now_ns: int, points: FramePoints | None = None) -> None:
         """Take a valid decoded frame: this robot's entry, its pose, the others, HALT_ALL.
 
+        ``points`` is ``FramePoints.of(frame)`` when the caller has it (one per broadcast).
         A frame without an entry for this robot carries no command for it, so it does not feed
         the watchdog (the robot keeps its last command until the watchdog runs out).
         """
@@ -170,12 +194,16 @@ class Firmware:
         self._halt_all = frame.halt_all
         self._update_ball(frame, now_ns)
         entry = frame.entry(self.robot_id)
-        r, ro = self._teammate_radius_m, self._opponent_radius_m
-        obstacles = [
-            (e.x_mm * 0.001, e.y_mm * 0.001, r) for e in frame.robots if e.id != self.robot_id
-        ]
-        obstacles += [(x * 0.001, y * 0.001, ro) for x, y in frame.opponents_mm]
-        self._obstacles = np.array(obstacles, dtype=np.float64) if obstacles else _NO_OBSTACLES
+        if points is None:
+            points = FramePoints.of(frame)
+        others = points.robots_xy[points.ids != self.robot_id]
+        n = len(others)
+        obstacles = np.empty((n + len(points.opponents_xy), 3), dtype=np.float64)
+        obstacles[:n, :2] = others
+        obstacles[:n, 2] = self._teammate_radius_m
+        obstacles[n:, :2] = points.opponents_xy
+        obstacles[n:, 2] = self._opponent_radius_m
+        self._obstacles = obstacles if len(obstacles) else _NO_OBSTACLES
         if entry is None:
             return
         self._command = entry.cmd

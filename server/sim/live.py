@@ -99,7 +99,6 @@ class Simulator:
         if not math.isfinite(theta_rad):
             raise ValueError(f"theta must be finite, got {theta_rad}")
         self.match.physics.teleport_home(robot_id, x_m, y_m, theta_rad)
-        self.match.metrics.teleported()
 
     def inject_failure(self, robot_id: int) -> None:
         """Robot ``robot_id`` stops obeying: it ignores every frame and its wheels stop."""

@@ -41,12 +41,21 @@ class RobotProfile:
     vision_heading_noise_rad: float
     radio_baud: int
     """0: the plan reaches the robots the moment it is made; else 8N1 serial at this rate."""
+    radio_packet_bytes: int = 0
+    """0: a plan is on the air for its frame v1's length; else for a packet this long (the
+    paper's packet length is not given; docs/simulator.md)."""
+    ball_rolling_decel_mps2: float = 0.4
+    """The carpet's rolling resistance on the ball (the field is not described in the paper)."""
 
     def __post_init__(self) -> None:
         for item in fields(self):
             value = getattr(self, item.name)
             if item.name in ("name", "kicker"):
                 continue
+            if item.name in ("radio_baud", "radio_packet_bytes") and not (
+                type(value) is int and value >= 0
+            ):
+                raise ValueError(f"profile {item.name} must be an integer >= 0, got {value!r}")
             if isinstance(value, bool) or not (
                 isinstance(value, int | float) and math.isfinite(value) and value >= 0
             ):
@@ -63,7 +72,7 @@ class RobotProfile:
         if self.radio_baud == 0:
             return 0
         return round(self.vision_latency_ms * 1e6) + wire_time_ns(
-            TYPICAL_FRAME_BYTES, self.radio_baud
+            self.radio_packet_bytes or TYPICAL_FRAME_BYTES, self.radio_baud
         )
 
     def match_config(self, opponents: str = "stationary") -> MatchConfig:
@@ -86,7 +95,11 @@ class RobotProfile:
                 2.0 * half_width_m + self.opponent_gap_m - base.firmware.avoid_radius_m, 9
             ),
         )
-        physics: PhysicsConfig = replace(base.physics, kick_speed_mps=self.kick_speed_mps)
+        physics: PhysicsConfig = replace(
+            base.physics,
+            kick_speed_mps=self.kick_speed_mps,
+            rolling_decel_mps2=self.ball_rolling_decel_mps2,
+        )
         vision = VisionConfig(
             noise_m=self.vision_noise_m,
             heading_noise_rad=self.vision_heading_noise_rad,
@@ -99,7 +112,7 @@ class RobotProfile:
             physics=physics,
             firmware=firmware,
             vision=vision,
-            radio=RadioConfig(baud=self.radio_baud),
+            radio=RadioConfig(baud=self.radio_baud, air_bytes=self.radio_packet_bytes),
         )
 
 
