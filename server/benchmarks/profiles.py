@@ -18,6 +18,7 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt
 
+from server.sim.metrics import LockRule
 from server.sim.profile import PROFILES, RR98, RobotProfile
 from server.sim.session import SessionConfig, run_sessions, session_configs
 
@@ -36,21 +37,38 @@ SENSITIVITY: dict[str, dict[str, Any]] = {
     "rr98 as published": {},
     "kicker at 1.8 m/s": {"kicker": True},
     "drive-through 0.7 m/s (not 1.0)": {"drive_through_mps": 0.7},
+    "top speed 0.6 m/s, 1.0 m/s² (not 1.0, 1.5)": {
+        "max_speed_mps": 0.6,
+        "max_accel_mps2": 1.0,
+        "drive_through_mps": 0.6,
+    },
     "team-mate gap 0.01 m (not 0.15)": {"teammate_gap_m": 0.01},
     "opponent gap 0.15 m (not 0.01)": {"opponent_gap_m": 0.15},
     "vision 6 fps (not 25)": {"vision_fps": 6.0},
     "vision latency 40 ms (not 80)": {"vision_latency_ms": 40.0},
     "radio instant (not 9600 bps)": {"radio_baud": 0},
+    "a 38-byte packet at 9600 bps (not our 98-byte frame)": {"radio_packet_bytes": 38},
+    "ball friction 0.2 m/s² (not 0.4)": {"ball_rolling_decel_mps2": 0.2},
+    "ball friction 0.8 m/s² (not 0.4)": {"ball_rolling_decel_mps2": 0.8},
+    "lock counted after 4 s still (not 2 s)": {"lock_rule": LockRule(window_s=4.0)},
 }
+"""One change at a time; ``lock_rule`` changes how locks are counted, the rest the profile."""
 
 
 def run_arms(
-    profile: RobotProfile, opponents: str, sessions: int, minutes: float, workers: int
+    profile: RobotProfile,
+    opponents: str,
+    sessions: int,
+    minutes: float,
+    workers: int,
+    lock_rule: LockRule | None = None,
 ) -> Arms:
     """Both arms, the same seeds 0 to sessions - 1."""
     configs = []
     for coordination in (True, False):
-        base = SessionConfig(coordination, opponents, minutes, seed=0, profile=profile)
+        base = SessionConfig(
+            coordination, opponents, minutes, seed=0, profile=profile, lock_rule=lock_rule
+        )
         configs += session_configs(base, sessions)
     results = run_sessions(configs, workers=workers)
     return {"on": results[:sessions], "off": results[sessions:]}
@@ -175,14 +193,15 @@ def run_all(
                 continue
             n = sessions if layout == "stationary" else layout_sessions
             by_profile[name][layout] = run_arms(profile, layout, n, minutes, workers)
-    sensitivity = {
-        label: run_arms(
-            replace(RR98, **change),
+    sensitivity = {}
+    for label, change in SENSITIVITY.items():
+        quantities = {k: v for k, v in change.items() if k != "lock_rule"}
+        sensitivity[label] = run_arms(
+            replace(RR98, **quantities),
             "stationary",
             sensitivity_sessions,
             sensitivity_minutes,
             workers,
+            change.get("lock_rule"),
         )
-        for label, change in SENSITIVITY.items()
-    }
     return by_profile, sensitivity

@@ -20,7 +20,7 @@ from server.radio.decoder import FrameDecoder
 from server.radio.frame import RadioFrame, encode, frame_from_plan, halt_frame
 from server.radio.link import wire_time_ns
 from server.sim.firmware import Firmware, FirmwareConfig, FramePoints
-from server.sim.metrics import Metrics
+from server.sim.metrics import LockRule, Metrics
 from server.sim.opponents import BLOCK_LAYOUTS, CHASER_KICKOFF, LAYOUTS, ChaserTeam
 from server.sim.physics import Physics, PhysicsConfig
 from server.sim.referee import Event, Referee, RefereeConfig
@@ -94,6 +94,8 @@ class MatchConfig:
     firmware: FirmwareConfig = field(default_factory=FirmwareConfig)
     referee: RefereeConfig = field(default_factory=RefereeConfig)
     radio: RadioConfig = field(default_factory=RadioConfig)
+    lock_rule: LockRule = field(default_factory=LockRule)
+    """How the metrics count a locked robot (docs/simulator.md, "Metrics")."""
     control_every_steps: int = 4
     """The firmware's control loop every 4 physics steps: 25 Hz, once per radio frame; the
     physics' drive joints hold the wheel speeds in between (the robots' servo loops)."""
@@ -118,7 +120,7 @@ class Match:
         self.field = cfg.physics.field
         self.physics = Physics(cfg.physics)
         self.referee = Referee(cfg.referee)
-        self.metrics = Metrics(len(HOME_KICKOFF), control_radius_m=0.15)
+        self.metrics = Metrics(len(HOME_KICKOFF), rule=cfg.lock_rule, control_radius_m=0.15)
         self.decoder = FrameDecoder()
         self.dt_ns = round(cfg.physics.dt_s * 1e9)
         self.frame_ns = round(1e9 / cfg.vision.fps)

@@ -21,6 +21,7 @@ from server.maps.params import DEFAULT_PARAMS, Params
 from server.maps.planner import Planner
 from server.sim.engine import Match, MatchConfig, VisionConfig
 from server.sim.failures import Failure, run_with_failures
+from server.sim.metrics import LockRule
 from server.sim.opponents import LAYOUTS
 from server.sim.profile import MODERN, RobotProfile
 
@@ -55,6 +56,8 @@ class SessionConfig:
     """Robots that fail during the session (``server.sim.failures``)."""
     reallocation: bool | None = None
     """Reallocation on or off (None: as ``params`` has it)."""
+    lock_rule: LockRule | None = None
+    """How locked robots are counted (None: the default rule, docs/simulator.md)."""
 
     def __post_init__(self) -> None:
         if self.opponents not in LAYOUTS:
@@ -69,6 +72,8 @@ class SessionConfig:
     def match_config(self) -> MatchConfig:
         """The profile's match against these opponents, with the vision override if any."""
         config = self.profile.match_config(self.opponents)
+        if self.lock_rule is not None:
+            config = replace(config, lock_rule=self.lock_rule)
         return config if self.vision is None else replace(config, vision=self.vision)
 
     def describe(self) -> dict[str, Any]:
