@@ -57,7 +57,10 @@ def _all_finite_floats(*values: object) -> bool:
 
     Worlds are built at every vision frame, so the full check below runs only when this fails.
     """
-    return all(type(value) is float and value - value == 0.0 for value in values)
+    for value in values:  # noqa: SIM110 (a loop: all() over a generator is slower here)
+        if type(value) is not float or value - value != 0.0:
+            return False
+    return True
 
 
 def _check_finite(owner: str, **values: float) -> None:

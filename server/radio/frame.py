@@ -48,7 +48,10 @@ class CrcError(FrameError):
 def _ints_within(low: int, high: int, *values: object) -> bool:
     """The common case in one cheap pass (frames are built and decoded at every vision frame;
     the full checks, with their messages, run only when this fails)."""
-    return all(type(value) is int and low <= value <= high for value in values)
+    for value in values:  # noqa: SIM110 (a loop: all() over a generator is slower here)
+        if type(value) is not int or not low <= value <= high:
+            return False
+    return True
 
 
 def _check_int(owner: str, value: object, low: int, high: int) -> None:
@@ -117,7 +120,12 @@ class RadioFrame:
         ids = [robot.id for robot in self.robots]
         if len(set(ids)) != len(ids):
             raise ValueError(f"robot ids in a frame must be unique, got {ids}")
-        if all(_ints_within(I16_MIN, I16_MAX, *xy) and len(xy) == 2 for xy in self.opponents_mm):
+        fast = True
+        for xy in self.opponents_mm:
+            if len(xy) != 2 or not _ints_within(I16_MIN, I16_MAX, *xy):
+                fast = False
+                break
+        if fast:
             return
         for index, (x_mm, y_mm) in enumerate(self.opponents_mm):
             _check_int(f"opponent {index} x_mm", x_mm, I16_MIN, I16_MAX)

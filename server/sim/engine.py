@@ -205,7 +205,7 @@ class Match:
         if self.hold_s > 0.0:
             self.hold_s -= dt_s
             return
-        bx, by, _, _ = self.physics.ball_state()
+        bx, by = self.physics.ball_xy()
         event = self.referee.observe(bx, by, dt_s)
         if event is None:
             return

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -127,9 +128,9 @@ class FramePoints:
         )
 
 
-@dataclass(frozen=True, slots=True)
-class WheelCommand:
-    """What the firmware asks of the motors for the next control period."""
+class WheelCommand(NamedTuple):
+    """What the firmware asks of the motors for the next control period (a NamedTuple: one
+    per robot per control tick)."""
 
     left_mps: float
     right_mps: float

@@ -146,6 +146,7 @@ class Physics:
         self.home: list[_Robot] = []
         self.opponents: list[_Robot] = []
         self.blocks: list[pymunk.Body] = []
+        self._block_xy: list[tuple[float, float]] = []
         self.contacts = ContactTracker()
         for other in (CT_HOME, CT_OPPONENT, CT_BLOCK):
             self.space.on_collision(
@@ -218,6 +219,10 @@ class Physics:
         shape.filter = _FILTER_ROBOT
         self.space.add(body, shape)
         self.blocks.append(body)
+        # Static bodies never move: read the position once (pymunk reads are slow, and vision
+        # and the metrics ask for every block at every frame).
+        p = body.position
+        self._block_xy.append((p.x, p.y))
         self.contacts.register_other(shape)
         return len(self.blocks) - 1
 
@@ -248,6 +253,11 @@ class Physics:
         self.ball.angular_velocity = 0.0
         self.space.reindex_shapes_for_body(self.ball)
 
+    def ball_xy(self) -> tuple[float, float]:
+        """(x_m, y_m) of the ball (the referee's question at every step)."""
+        p = self.ball.position
+        return (p.x, p.y)
+
     def ball_state(self) -> tuple[float, float, float, float]:
         """(x_m, y_m, vx_mps, vy_mps) of the ball."""
         p, v = self.ball.position, self.ball.velocity
@@ -277,8 +287,7 @@ class Physics:
         return self._pose(self.opponents[index].body)
 
     def block_xy(self, index: int) -> tuple[float, float]:
-        p = self.blocks[index].position
-        return (p.x, p.y)
+        return self._block_xy[index]
 
     # --- actuation ---------------------------------------------------------------------------
 
