@@ -79,10 +79,12 @@ def test_rr98_keeps_about_a_robot_width_from_team_mates_where_modern_closes_in()
         (RR98, 250, 98),
         # 6 fps vision: the radio keeps up, one frame per vision frame.
         (replace(RR98, vision_fps=6.0), 60, 60),
+        # A 38-byte packet is 39.6 ms on the air at 9600 bps: every 25 fps plan goes out.
+        (replace(RR98, radio_packet_bytes=38), 250, 250),
         # No baud rate: every vision frame reaches the robots at once.
         (MODERN, 250, 250),
     ],
-    ids=["rr98", "rr98-6fps", "modern"],
+    ids=["rr98", "rr98-6fps", "rr98-38-byte-packet", "modern"],
 )
 def test_vision_and_radio_run_at_the_configured_rates(
     profile: RobotProfile, vision_frames: int, radio_frames: int
@@ -108,3 +110,15 @@ def test_a_profile_rejects_a_bad_quantity_by_name() -> None:
         replace(RR98, vision_fps=0.5)
     with pytest.raises(ValueError, match="drive_through_mps"):
         replace(RR98, drive_through_mps=0.0)
+    with pytest.raises(ValueError, match="radio_packet_bytes"):
+        replace(RR98, radio_packet_bytes=-1)
+
+
+@pytest.mark.parametrize("decel_mps2", [0.4, 0.8])
+def test_the_carpet_of_a_profile_sets_how_far_a_rolled_ball_goes(decel_mps2: float) -> None:
+    match = _match(replace(RR98, ball_rolling_decel_mps2=decel_mps2), {})
+    match.physics.teleport_ball(-0.9, 0.5, 1.0, 0.0)  # along the top, clear of every robot
+    for _ in range(400):
+        match.physics.step()
+    rolled_m = match.physics.ball_state()[0] + 0.9
+    assert rolled_m == pytest.approx(1.0**2 / (2.0 * decel_mps2), rel=0.05)
