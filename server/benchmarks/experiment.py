@@ -385,10 +385,13 @@ def main(argv: list[str] | None = None) -> int:
     figure = args.output.with_name("experiments-sessions.png")
     profiles.plot_sessions(by_profile, figure)
     document = render(on, off, args, wall_s, realtime, evidence, variant)
+    document += "\n" + profiles.profile_section(
+        by_profile, sensitivity, args.sensitivity_minutes, figure
+    )
     rr98 = by_profile["rr98"]["stationary"]
     document += "\n" + "\n".join(
         [
-            "## Tables 1 and 2 with the paper's robots (`--profile rr98`)",
+            "### Tables 1 and 2 with the paper's robots (`--profile rr98`)",
             "",
             f"{len(rr98['on'])} sessions per arm of {args.minutes:g} minutes against the "
             f"`{args.opponents}` blocks, seeds 0 to {len(rr98['on']) - 1} in both arms, the "
@@ -399,9 +402,6 @@ def main(argv: list[str] | None = None) -> int:
             *direction_lines(rr98["on"], rr98["off"]),
             "",
         ]
-    )
-    document += "\n" + profiles.profile_section(
-        by_profile, sensitivity, args.sensitivity_minutes, figure
     )
     if args.output.exists():  # keep the section benchmarks.failure_experiment writes
         old = args.output.read_text(encoding="utf-8")

@@ -135,7 +135,7 @@ def profile_section(
             lines.append(_row(f"`{name}`, `{layout}` ({len(arms['on'])})", arms))
     lines += [
         "",
-        "### One physical quantity of `rr98` at a time",
+        "### One quantity of `rr98` at a time (the paper's unknowns)",
         "",
         f"{len(next(iter(sensitivity.values()))['on']) if sensitivity else 0} sessions per arm "
         f"of {sensitivity_minutes:g} minutes against `stationary`, scaled to five minutes.",
