@@ -301,7 +301,7 @@ class Match:
                 opp_frame = RadioFrame(
                     opp_frame.seq, opp_frame.t_ms, True, opp_frame.ball_mm, opp_frame.robots, ()
                 )
-            points = FramePoints.of(opp_frame)
+            points = FramePoints.of(opp_frame, *self.opp_firmware[0].obstacle_radii_m)
             for fw in self.opp_firmware:
                 fw.receive(opp_frame, self.now_ns, points)
         if self.hold_s <= 0.0:
@@ -334,7 +334,7 @@ class Match:
     def receive_bytes(self, data: bytes) -> None:
         """Radio bytes arriving at the robots (the simulator's end of the radio link)."""
         for frame in self.decoder.feed(data):
-            points = FramePoints.of(frame)
+            points = FramePoints.of(frame, *self.firmware[0].obstacle_radii_m)
             for index, fw in enumerate(self.firmware):
                 if index not in self.failed:
                     fw.receive(frame, self.now_ns, points)

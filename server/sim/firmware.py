@@ -7,6 +7,7 @@ robot dead-reckons from its own wheel commands; with no valid frame for 300 ms i
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -106,26 +107,46 @@ def _navigation_args(cfg: FirmwareConfig) -> tuple[float, ...]:
     )
 
 
+@functools.cache
+def _others(n: int, m: int) -> npt.NDArray[np.intp]:
+    """Row i: the indices of every robot but i, then of every opponent (n robots, m opponents)."""
+    rows = [[j for j in range(n) if j != i] + list(range(n, n + m)) for i in range(n)]
+    return np.array(rows, dtype=np.intp).reshape(n, n - 1 + m)
+
+
 @dataclass(frozen=True, slots=True)
 class FramePoints:
-    """A frame's robots and opponents in metres, worked out once for every robot that hears
-    the frame (the same broadcast reaches all of them)."""
+    """A frame's robots and opponents as each robot's obstacles (x, y, radius in metres),
+    worked out once for every robot that hears the broadcast."""
 
-    ids: npt.NDArray[np.int64]
-    robots_xy: npt.NDArray[np.float64]
-    """(n, 2): each entry's pose, in the frame's order."""
-    opponents_xy: npt.NDArray[np.float64]
-    """(m, 2)."""
+    radii_m: tuple[float, float]
+    """The team-mate and opponent radii the rows carry."""
+    everyone: npt.NDArray[np.float64]
+    """(n + m, 3): every robot of the frame, then every opponent."""
+    others: dict[int, npt.NDArray[np.float64]]
+    """Per robot id of the frame: ``everyone`` without that robot's own row."""
 
     @classmethod
-    def of(cls, frame: RadioFrame) -> FramePoints:
-        robots = np.array([(e.x_mm, e.y_mm) for e in frame.robots], dtype=np.float64)
-        opponents = np.array(frame.opponents_mm, dtype=np.float64)
-        return cls(
-            np.array([e.id for e in frame.robots], dtype=np.int64),
-            robots.reshape(-1, 2) * 0.001,
-            opponents.reshape(-1, 2) * 0.001,
-        )
+    def of(cls, frame: RadioFrame, teammate_m: float, opponent_m: float) -> FramePoints:
+        n, m = len(frame.robots), len(frame.opponents_mm)
+        everyone = np.empty((n + m, 3), dtype=np.float64)
+        if n:
+            everyone[:n, :2] = [(e.x_mm, e.y_mm) for e in frame.robots]
+        if m:
+            everyone[n:, :2] = frame.opponents_mm
+        everyone[:, :2] *= 0.001
+        everyone[:n, 2] = teammate_m
+        everyone[n:, 2] = opponent_m
+        others: dict[int, npt.NDArray[np.float64]] = {}
+        if n:
+            stacked = everyone[_others(n, m)]
+            others = {e.id: stacked[i] for i, e in enumerate(frame.robots)}
+        return cls((teammate_m, opponent_m), everyone, others)
+
+    def obstacles(self, robot_id: int) -> npt.NDArray[np.float64]:
+        """What robot ``robot_id`` steers around: everyone but itself."""
+        rows = self.others.get(robot_id, self.everyone)
+        return rows if len(rows) else _NO_OBSTACLES
 
 
 class WheelCommand(NamedTuple):
@@ -182,12 +203,17 @@ class Firmware:
         self._backoff_until_ns = 0
         self._backoff_sign = 1.0
 
+    @property
+    def obstacle_radii_m(self) -> tuple[float, float]:
+        """The circles team-mates and opponents count as (``FramePoints.of``'s radii)."""
+        return (self._teammate_radius_m, self._opponent_radius_m)
+
     # --- the radio side ----------------------------------------------------------------------
 
     def receive(self, frame: RadioFrame, now_ns: int, points: FramePoints | None = None) -> None:
         """Take a valid decoded frame: this robot's entry, its pose, the others, HALT_ALL.
 
-        ``points`` is ``FramePoints.of(frame)`` when the caller has it (one per broadcast).
+        ``points`` is the frame's ``FramePoints`` when the caller has them (one per broadcast).
         A frame without an entry for this robot carries no command for it, so it does not feed
         the watchdog (the robot keeps its last command until the watchdog runs out).
         """
@@ -195,16 +221,10 @@ class Firmware:
         self._halt_all = frame.halt_all
         self._update_ball(frame, now_ns)
         entry = frame.entry(self.robot_id)
-        if points is None:
-            points = FramePoints.of(frame)
-        others = points.robots_xy[points.ids != self.robot_id]
-        n = len(others)
-        obstacles = np.empty((n + len(points.opponents_xy), 3), dtype=np.float64)
-        obstacles[:n, :2] = others
-        obstacles[:n, 2] = self._teammate_radius_m
-        obstacles[n:, :2] = points.opponents_xy
-        obstacles[n:, 2] = self._opponent_radius_m
-        self._obstacles = obstacles if len(obstacles) else _NO_OBSTACLES
+        radii = (self._teammate_radius_m, self._opponent_radius_m)
+        if points is None or points.radii_m != radii:
+            points = FramePoints.of(frame, *radii)
+        self._obstacles = points.obstacles(self.robot_id)
         if entry is None:
             return
         self._command = entry.cmd
