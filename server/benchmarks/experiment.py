@@ -359,6 +359,7 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     results = run_sessions(configs, workers=args.workers)
     wall_s = time.perf_counter() - start
+    print(f"modern, {args.opponents}: {len(configs)} sessions in {wall_s:.0f} s wall", flush=True)
     on, off = results[: args.sessions], results[args.sessions :]
     case = _realtime_case("realtime", SessionConfig(coordination=True), 30.0)
     realtime = {

@@ -9,6 +9,7 @@ layout is not in the paper's text); a sensitivity table that changes one physica
 from __future__ import annotations
 
 import statistics
+import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -192,7 +193,10 @@ def run_all(
                 by_profile[name][layout] = modern_stationary
                 continue
             n = sessions if layout == "stationary" else layout_sessions
+            start = time.perf_counter()
             by_profile[name][layout] = run_arms(profile, layout, n, minutes, workers)
+            wall_s = time.perf_counter() - start
+            print(f"{name}, {layout}: {2 * n} sessions in {wall_s:.0f} s wall", flush=True)
     sensitivity = {}
     for label, change in SENSITIVITY.items():
         quantities = {k: v for k, v in change.items() if k != "lock_rule"}
