@@ -27,6 +27,9 @@ from server.benchmarks.sim import _realtime_case
 from server.maps.params import DEFAULT_PARAMS
 from server.sim.session import SessionConfig, build_match, run_sessions, session_configs
 
+PROFILES_HEADING = "## Robot profiles"
+"""Where the profile section begins (``--profiles-only`` rewrites it from there on)."""
+
 PAPER_ON = {
     "goals_for": [8, 7, 6, 6, 6],
     "goals_against": [0, 0, 0, 0, 0],
@@ -351,7 +354,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sensitivity-sessions", type=int, default=6)
     parser.add_argument("--sensitivity-minutes", type=float, default=2.0)
     parser.add_argument("--output", type=Path, default=Path("docs/experiments.md"))
+    parser.add_argument(
+        "--profiles-only",
+        action="store_true",
+        help="regenerate the rr98 part only (its tables, layouts and sensitivity); keep the "
+        "document's Tables 1 and 2 for modern as they are",
+    )
     args = parser.parse_args(argv)
+    if args.profiles_only:
+        return _profiles_only(args)
     configs = []
     for coordination in (True, False):
         base = SessionConfig(coordination, args.opponents, args.minutes, seed=0)
@@ -386,9 +397,40 @@ def main(argv: list[str] | None = None) -> int:
     figure = args.output.with_name("experiments-sessions.png")
     profiles.plot_sessions(by_profile, figure)
     document = render(on, off, args, wall_s, realtime, evidence, variant)
-    document += "\n" + profiles.profile_section(
-        by_profile, sensitivity, args.sensitivity_minutes, figure
+    document += "\n" + _profile_part(by_profile, sensitivity, args, figure)
+    _write(args.output, document)
+    print(f"wrote {args.output} ({2 * args.sessions} sessions in {wall_s:.0f} s)")
+    return 0
+
+
+def _profiles_only(args: argparse.Namespace) -> int:
+    """The rr98 part alone, after the document's own Tables 1 and 2 for modern."""
+    old = args.output.read_text(encoding="utf-8") if args.output.exists() else ""
+    by_profile, sensitivity = profiles.run_all(
+        None,
+        args.sessions,
+        args.layout_sessions,
+        args.minutes,
+        args.sensitivity_sessions,
+        args.sensitivity_minutes,
+        args.workers,
     )
+    figure = args.output.with_name("experiments-sessions.png")
+    profiles.plot_sessions(by_profile, figure)
+    top = old.partition(PROFILES_HEADING)[0].partition(FAILURES_START)[0].rstrip("\n")
+    _write(args.output, top + "\n\n" + _profile_part(by_profile, sensitivity, args, figure))
+    print(f"wrote {args.output} (the rr98 part)")
+    return 0
+
+
+def _profile_part(
+    by_profile: dict[str, dict[str, profiles.Arms]],
+    sensitivity: dict[str, profiles.Arms],
+    args: argparse.Namespace,
+    figure: Path,
+) -> str:
+    """From PROFILES_HEADING on: the profiles and layouts, the sensitivity, rr98's tables."""
+    document = profiles.profile_section(by_profile, sensitivity, args.sensitivity_minutes, figure)
     rr98 = by_profile["rr98"]["stationary"]
     document += "\n" + "\n".join(
         [
@@ -404,14 +446,18 @@ def main(argv: list[str] | None = None) -> int:
             "",
         ]
     )
-    if args.output.exists():  # keep the section benchmarks.failure_experiment writes
-        old = args.output.read_text(encoding="utf-8")
+    return document
+
+
+def _write(output: Path, document: str) -> None:
+    """Write the document, keeping the section benchmarks.failure_experiment writes."""
+    if output.exists():
+        old = output.read_text(encoding="utf-8")
         if FAILURES_START in old and FAILURES_END in old:
             kept = FAILURES_START + old.partition(FAILURES_START)[2].partition(FAILURES_END)[0]
             document = document.rstrip("\n") + "\n\n" + kept + FAILURES_END + "\n"
-    args.output.write_text(document, encoding="utf-8")
-    print(f"wrote {args.output} ({2 * args.sessions} sessions in {wall_s:.0f} s)")
-    return 0
+    output.parent.mkdir(parents=True, exist_ok=True)
+    output.write_text(document, encoding="utf-8")
 
 
 if __name__ == "__main__":

@@ -177,7 +177,7 @@ def plot_sessions(by_profile: dict[str, dict[str, Arms]], path: Path) -> None:
 
 
 def run_all(
-    modern_stationary: Arms,
+    modern_stationary: Arms | None,
     sessions: int,
     layout_sessions: int,
     minutes: float,
@@ -187,9 +187,11 @@ def run_all(
 ) -> tuple[dict[str, dict[str, Arms]], dict[str, Arms]]:
     by_profile: dict[str, dict[str, Arms]] = {}
     for name, profile in PROFILES.items():
+        if name == "modern" and modern_stationary is None:
+            continue  # rr98 alone (``experiment --profiles-only``)
         by_profile[name] = {}
         for layout in LAYOUTS:
-            if name == "modern" and layout == "stationary":
+            if name == "modern" and layout == "stationary" and modern_stationary is not None:
                 by_profile[name][layout] = modern_stationary
                 continue
             n = sessions if layout == "stationary" else layout_sessions
