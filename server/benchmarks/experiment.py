@@ -28,7 +28,8 @@ from server.maps.params import DEFAULT_PARAMS
 from server.sim.session import SessionConfig, build_match, run_sessions, session_configs
 
 PROFILES_HEADING = "## Robot profiles"
-"""Where the profile section begins (``--profiles-only`` rewrites it from there on)."""
+"""Where the profile section begins (``--tables-only`` keeps it from there to the failures;
+``--profiles-only`` rewrites it from there on)."""
 
 PAPER_ON = {
     "goals_for": [8, 7, 6, 6, 6],
@@ -355,6 +356,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sensitivity-minutes", type=float, default=2.0)
     parser.add_argument("--output", type=Path, default=Path("docs/experiments.md"))
     parser.add_argument(
+        "--tables-only",
+        action="store_true",
+        help="regenerate Tables 1 and 2 only; keep the document's robot-profile section as it is",
+    )
+    parser.add_argument(
         "--profiles-only",
         action="store_true",
         help="regenerate the rr98 part only (its tables, layouts and sensitivity); keep the "
@@ -384,20 +390,25 @@ def main(argv: list[str] | None = None) -> int:
         session_configs(variant_base, min(args.variant_sessions, args.sessions)),
         workers=args.workers,
     )
-    by_profile, sensitivity = profiles.run_all(
-        {"on": on, "off": off},
-        args.sessions,
-        args.layout_sessions,
-        args.minutes,
-        args.sensitivity_sessions,
-        args.sensitivity_minutes,
-        args.workers,
-    )
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    figure = args.output.with_name("experiments-sessions.png")
-    profiles.plot_sessions(by_profile, figure)
+    old = args.output.read_text(encoding="utf-8") if args.output.exists() else ""
     document = render(on, off, args, wall_s, realtime, evidence, variant)
-    document += "\n" + _profile_part(by_profile, sensitivity, args, figure)
+    if args.tables_only and PROFILES_HEADING in old:
+        kept = PROFILES_HEADING + old.partition(PROFILES_HEADING)[2].partition(FAILURES_START)[0]
+        document += "\n" + kept.rstrip("\n") + "\n"
+    else:
+        by_profile, sensitivity = profiles.run_all(
+            {"on": on, "off": off},
+            args.sessions,
+            args.layout_sessions,
+            args.minutes,
+            args.sensitivity_sessions,
+            args.sensitivity_minutes,
+            args.workers,
+        )
+        figure = args.output.with_name("experiments-sessions.png")
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        profiles.plot_sessions(by_profile, figure)
+        document += "\n" + _profile_part(by_profile, sensitivity, args, figure)
     _write(args.output, document)
     print(f"wrote {args.output} ({2 * args.sessions} sessions in {wall_s:.0f} s)")
     return 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 import functools
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -207,6 +207,16 @@ class Firmware:
     def obstacle_radii_m(self) -> tuple[float, float]:
         """The circles team-mates and opponents count as (``FramePoints.of``'s radii)."""
         return (self._teammate_radius_m, self._opponent_radius_m)
+
+    def designate_keeper(self, keeper: bool) -> None:
+        """Let this robot into its own goal area, or keep it out: the team's keeper is the one
+        robot the rules let in, and a team may name another (the league's game controller takes a
+        new keeper id), as reallocation does when the goalie fails."""
+        if keeper is self.config.may_enter_goal_area:
+            return
+        self.config = replace(self.config, may_enter_goal_area=keeper)
+        self._nav_args = _navigation_args(self.config)
+        self._goto_target = self._clamp_target(*self._target)
 
     # --- the radio side ----------------------------------------------------------------------
 
