@@ -396,15 +396,7 @@ def main(argv: list[str] | None = None) -> int:
         kept = PROFILES_HEADING + old.partition(PROFILES_HEADING)[2].partition(FAILURES_START)[0]
         document += "\n" + kept.rstrip("\n") + "\n"
     else:
-        by_profile, sensitivity = profiles.run_all(
-            {"on": on, "off": off},
-            args.sessions,
-            args.layout_sessions,
-            args.minutes,
-            args.sensitivity_sessions,
-            args.sensitivity_minutes,
-            args.workers,
-        )
+        by_profile, sensitivity = _run_profiles(args, {"on": on, "off": off})
         figure = args.output.with_name("experiments-sessions.png")
         args.output.parent.mkdir(parents=True, exist_ok=True)
         profiles.plot_sessions(by_profile, figure)
@@ -414,11 +406,12 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _profiles_only(args: argparse.Namespace) -> int:
-    """The rr98 part alone, after the document's own Tables 1 and 2 for modern."""
-    old = args.output.read_text(encoding="utf-8") if args.output.exists() else ""
-    by_profile, sensitivity = profiles.run_all(
-        None,
+def _run_profiles(
+    args: argparse.Namespace, modern_stationary: profiles.Arms | None
+) -> tuple[dict[str, dict[str, profiles.Arms]], dict[str, profiles.Arms]]:
+    """The profiles per layout and the sensitivity rows (modern too when its arms are given)."""
+    return profiles.run_all(
+        modern_stationary,
         args.sessions,
         args.layout_sessions,
         args.minutes,
@@ -426,6 +419,12 @@ def _profiles_only(args: argparse.Namespace) -> int:
         args.sensitivity_minutes,
         args.workers,
     )
+
+
+def _profiles_only(args: argparse.Namespace) -> int:
+    """The rr98 part alone, after the document's own Tables 1 and 2 for modern."""
+    old = args.output.read_text(encoding="utf-8") if args.output.exists() else ""
+    by_profile, sensitivity = _run_profiles(args, None)
     figure = args.output.with_name("experiments-sessions.png")
     profiles.plot_sessions(by_profile, figure)
     top = old.partition(PROFILES_HEADING)[0].partition(FAILURES_START)[0].rstrip("\n")
