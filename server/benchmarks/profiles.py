@@ -9,6 +9,7 @@ layout is not in the paper's text); a sensitivity table that changes one physica
 from __future__ import annotations
 
 import statistics
+import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -18,6 +19,7 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt
 
+from server.sim.metrics import LockRule
 from server.sim.profile import PROFILES, RR98, RobotProfile
 from server.sim.session import SessionConfig, run_sessions, session_configs
 
@@ -36,21 +38,38 @@ SENSITIVITY: dict[str, dict[str, Any]] = {
     "rr98 as published": {},
     "kicker at 1.8 m/s": {"kicker": True},
     "drive-through 0.7 m/s (not 1.0)": {"drive_through_mps": 0.7},
+    "top speed 0.6 m/s, 1.0 m/s² (not 1.0, 1.5)": {
+        "max_speed_mps": 0.6,
+        "max_accel_mps2": 1.0,
+        "drive_through_mps": 0.6,
+    },
     "team-mate gap 0.01 m (not 0.15)": {"teammate_gap_m": 0.01},
     "opponent gap 0.15 m (not 0.01)": {"opponent_gap_m": 0.15},
     "vision 6 fps (not 25)": {"vision_fps": 6.0},
     "vision latency 40 ms (not 80)": {"vision_latency_ms": 40.0},
     "radio instant (not 9600 bps)": {"radio_baud": 0},
+    "a 38-byte packet at 9600 bps (not our 98-byte frame)": {"radio_packet_bytes": 38},
+    "ball friction 0.2 m/s² (not 0.4)": {"ball_rolling_decel_mps2": 0.2},
+    "ball friction 0.8 m/s² (not 0.4)": {"ball_rolling_decel_mps2": 0.8},
+    "lock counted after 4 s still (not 2 s)": {"lock_rule": LockRule(window_s=4.0)},
 }
+"""One change at a time; ``lock_rule`` changes how locks are counted, the rest the profile."""
 
 
 def run_arms(
-    profile: RobotProfile, opponents: str, sessions: int, minutes: float, workers: int
+    profile: RobotProfile,
+    opponents: str,
+    sessions: int,
+    minutes: float,
+    workers: int,
+    lock_rule: LockRule | None = None,
 ) -> Arms:
     """Both arms, the same seeds 0 to sessions - 1."""
     configs = []
     for coordination in (True, False):
-        base = SessionConfig(coordination, opponents, minutes, seed=0, profile=profile)
+        base = SessionConfig(
+            coordination, opponents, minutes, seed=0, profile=profile, lock_rule=lock_rule
+        )
         configs += session_configs(base, sessions)
     results = run_sessions(configs, workers=workers)
     return {"on": results[:sessions], "off": results[sessions:]}
@@ -117,7 +136,7 @@ def profile_section(
             lines.append(_row(f"`{name}`, `{layout}` ({len(arms['on'])})", arms))
     lines += [
         "",
-        "### One physical quantity of `rr98` at a time",
+        "### One quantity of `rr98` at a time (the paper's unknowns)",
         "",
         f"{len(next(iter(sensitivity.values()))['on']) if sensitivity else 0} sessions per arm "
         f"of {sensitivity_minutes:g} minutes against `stationary`, scaled to five minutes.",
@@ -158,7 +177,7 @@ def plot_sessions(by_profile: dict[str, dict[str, Arms]], path: Path) -> None:
 
 
 def run_all(
-    modern_stationary: Arms,
+    modern_stationary: Arms | None,
     sessions: int,
     layout_sessions: int,
     minutes: float,
@@ -168,21 +187,27 @@ def run_all(
 ) -> tuple[dict[str, dict[str, Arms]], dict[str, Arms]]:
     by_profile: dict[str, dict[str, Arms]] = {}
     for name, profile in PROFILES.items():
+        if name == "modern" and modern_stationary is None:
+            continue  # rr98 alone (``experiment --profiles-only``)
         by_profile[name] = {}
         for layout in LAYOUTS:
-            if name == "modern" and layout == "stationary":
+            if name == "modern" and layout == "stationary" and modern_stationary is not None:
                 by_profile[name][layout] = modern_stationary
                 continue
             n = sessions if layout == "stationary" else layout_sessions
+            start = time.perf_counter()
             by_profile[name][layout] = run_arms(profile, layout, n, minutes, workers)
-    sensitivity = {
-        label: run_arms(
-            replace(RR98, **change),
+            wall_s = time.perf_counter() - start
+            print(f"{name}, {layout}: {2 * n} sessions in {wall_s:.0f} s wall", flush=True)
+    sensitivity = {}
+    for label, change in SENSITIVITY.items():
+        quantities = {k: v for k, v in change.items() if k != "lock_rule"}
+        sensitivity[label] = run_arms(
+            replace(RR98, **quantities),
             "stationary",
             sensitivity_sessions,
             sensitivity_minutes,
             workers,
+            change.get("lock_rule"),
         )
-        for label, change in SENSITIVITY.items()
-    }
     return by_profile, sensitivity
