@@ -54,6 +54,9 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
         description="The live match console: loop health and state, the planner's parameters, "
         "match control. Routes that change the match need `Authorization: Bearer <token>`.",
         lifespan=lifespan,
+        # /docs is served from local assets by routes/pages.py; ReDoc would need a CDN.
+        docs_url=None,
+        redoc_url=None,
     )
     app.state.token = settings.token
     app.state.console = None

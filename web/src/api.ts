@@ -26,7 +26,8 @@ export class Api {
   }
 
   private async request<T>(method: string, path: string, body?: unknown): Promise<T> {
-    const headers: Record<string, string> = {};
+    // The console logs who changed what: this page's changes are the dashboard's, not the API's.
+    const headers: Record<string, string> = { "X-Maps-Client": "dashboard" };
     if (this.token) headers["Authorization"] = `Bearer ${this.token}`;
     if (body !== undefined) headers["Content-Type"] = "application/json";
     let response: Response;

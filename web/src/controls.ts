@@ -25,8 +25,8 @@ export class MatchControls {
         void this.halt();
       }
     });
-    $("start").addEventListener("click", () => void this.post("start", "started"));
-    $("pause").addEventListener("click", () => void this.post("pause", "paused"));
+    $("start").addEventListener("click", () => void this.start());
+    $("pause").addEventListener("click", () => void this.pause());
     $("reset").addEventListener("click", () => {
       const seed = ($("seed") as HTMLInputElement).value.trim();
       void this.post("reset", "match reset", seed === "" ? undefined : { seed: Number(seed) });
@@ -75,6 +75,14 @@ export class MatchControls {
       const opponents = $("opponents") as HTMLSelectElement;
       if (document.activeElement !== opponents) opponents.value = out.sim.opponents;
     }
+  }
+
+  async start(): Promise<void> {
+    await this.post("start", "started");
+  }
+
+  async pause(): Promise<void> {
+    await this.post("pause", "paused");
   }
 
   async halt(): Promise<void> {

@@ -13,3 +13,9 @@ declare module "d3-contour" {
   }
   export function contours(): Contours;
 }
+
+// d3-scale-chromatic's viridis ramp (one of its source modules, with no imports of its own).
+declare module "d3-scale-chromatic/viridis" {
+  const viridis: (t: number) => string;
+  export default viridis;
+}

@@ -1,9 +1,13 @@
-// The field view: the field to scale, the working-field overlays (heat map + d3-contour lines +
-// the chosen cell), the robots with their commands, the ball with its trail. Canvas 2D.
+// The field view: the field to scale, the active working field as a heat map (viridis, one square
+// per planner cell) with d3-contour lines of every layer and their chosen cells, the robots with
+// their commands and health, the ball with its trail, and the match's state (halted, paused,
+// resetting, disconnected) drawn over it as the legend (legend.ts) says. Canvas 2D.
 
 import { contours } from "d3-contour";
-import { type FieldSpec, type View, fitView, toCanvas } from "./geometry.js";
+import viridis from "d3-scale-chromatic/viridis";
+import { type Camera, type FieldSpec, type View, WHOLE_FIELD, fitView, toCanvas } from "./geometry.js";
 import type { FrameBody, Grid } from "./protocol.js";
+import { MARK, type FieldState, robotHealth } from "./field_state.js";
 
 export interface Layer {
   key: string;
@@ -17,28 +21,32 @@ const ROBOT_RADIUS_M = 0.075;
 const BALL_RADIUS_M = 0.0214;
 const TRAIL = 45;
 const CONTOUR_LEVELS = 10;
+/** The top of the heat scale stops at viridis' green, short of the yellow of our robots. */
+export const RAMP_TOP = 0.82;
 
-// A perceptual ramp (viridis, 9 stops): low (attractive) dark blue, high (repulsive) yellow.
-const RAMP: [number, number, number][] = [
-  [68, 1, 84], [71, 44, 122], [59, 81, 139], [44, 113, 142], [33, 144, 141],
-  [39, 173, 129], [92, 200, 99], [170, 220, 50], [253, 231, 37],
-];
+/** The heat scale as 256 RGB triples (viridis from 0 to RAMP_TOP), built once. */
+export const RAMP_LUT: Uint8ClampedArray = (() => {
+  const lut = new Uint8ClampedArray(256 * 3);
+  for (let i = 0; i < 256; i++) {
+    const match = /rgb\((\d+), ?(\d+), ?(\d+)\)|#(..)(..)(..)/.exec(viridis((i / 255) * RAMP_TOP));
+    const parts = match?.[1] ? [match[1], match[2], match[3]].map(Number) : [4, 5, 6].map((k) => parseInt(match?.[k] ?? "0", 16));
+    lut.set(parts, i * 3);
+  }
+  return lut;
+})();
 
 export function rampColour(t: number): [number, number, number] {
-  const x = Math.min(Math.max(t, 0), 1) * (RAMP.length - 1);
-  const i = Math.min(Math.floor(x), RAMP.length - 2);
-  const f = x - i;
-  const a = RAMP[i] ?? [0, 0, 0];
-  const b = RAMP[i + 1] ?? a;
-  return [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f, a[2] + (b[2] - a[2]) * f];
+  const i = Math.round(Math.min(Math.max(t, 0), 1) * 255) * 3;
+  return [RAMP_LUT[i] ?? 0, RAMP_LUT[i + 1] ?? 0, RAMP_LUT[i + 2] ?? 0];
 }
 
 export class FieldPainter {
   readonly canvas: HTMLCanvasElement;
   private readonly ctx: CanvasRenderingContext2D;
   private readonly cells = document.createElement("canvas");
-  private readonly contourCache = new Map<Grid, [number, number][][][]>();
-  view: View = { scale_px_per_m: 1, origin_x_px: 0, origin_y_px: 0 };
+  private readonly contourCache = new WeakMap<Grid, [number, number][][][]>();
+  view: View = { scale_px_per_m: 1, origin_x_px: 0, origin_y_px: 0, flip: 1 };
+  camera: Camera = WHOLE_FIELD;
   field: FieldSpec;
   trail: [number, number][] = [];
 
@@ -50,16 +58,21 @@ export class FieldPainter {
     this.field = field;
   }
 
-  /** Match the canvas to its box (and the screen's pixel ratio); the field refits. */
-  resize(): void {
-    const ratio = window.devicePixelRatio || 1;
-    const width = Math.max(1, Math.round(this.canvas.clientWidth * ratio));
-    const height = Math.max(1, Math.round(this.canvas.clientHeight * ratio));
+  get ratio(): number {
+    return window.devicePixelRatio || 1;
+  }
+
+  /** Match the canvas to its box (and the screen's pixel ratio); false when it is not shown. */
+  resize(): boolean {
+    const width = Math.round(this.canvas.clientWidth * this.ratio);
+    const height = Math.round(this.canvas.clientHeight * this.ratio);
+    if (width < 2 || height < 2) return false;
     if (this.canvas.width !== width || this.canvas.height !== height) {
       this.canvas.width = width;
       this.canvas.height = height;
     }
-    this.view = fitView(this.field, width, height, Math.round(14 * ratio));
+    this.view = fitView(this.field, width, height, Math.round(14 * this.ratio), this.camera);
+    return true;
   }
 
   pushBall(ball: [number, number] | null): void {
@@ -70,48 +83,75 @@ export class FieldPainter {
     if (this.trail.length > TRAIL) this.trail.shift();
   }
 
-  draw(frame: FrameBody | null, layers: Layer[], active: string | null, probe: [number, number] | null, detail: boolean): void {
+  /** The main view: pitch, layers, play, the probe's cell, the state's marks. */
+  draw(frame: FrameBody | null, layers: Layer[], active: string | null, probe: [number, number] | null, state: FieldState): void {
+    this.clear();
+    const activeLayer = layers.find((l) => l.key === active && l.visible && l.grid) ?? null;
+    if (activeLayer?.grid) this.drawHeat(activeLayer.grid, 0.85);
+    for (const layer of layers) {
+      if (!layer.visible || !layer.grid) continue;
+      const isActive = layer === activeLayer;
+      this.drawContours(layer.grid, isActive ? "rgba(255,255,255,0.55)" : layer.colour, isActive ? 1 : 1.6);
+      if (layer.chosen) this.drawChosen(layer.chosen, isActive ? MARK.chosen : layer.colour);
+    }
+    this.drawLines();
+    if (probe) this.drawProbe(probe);
+    if (frame) this.drawPlay(frame, state);
+  }
+
+  /** A small view of one layer: its heat map, contours and chosen cell, nothing else. */
+  drawLayer(layer: Layer): void {
+    this.clear();
+    if (layer.grid) {
+      this.drawHeat(layer.grid, 0.9);
+      this.drawContours(layer.grid, "rgba(255,255,255,0.5)", 1);
+      if (layer.chosen) this.drawChosen(layer.chosen, MARK.chosen);
+    }
+    this.drawLines();
+  }
+
+  private clear(): void {
     const { ctx } = this;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.fillStyle = "#11161c";
     ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
     this.drawPitch();
-    const activeLayer = layers.find((l) => l.key === active && l.visible && l.grid) ?? null;
-    if (activeLayer?.grid) this.drawHeat(activeLayer.grid, detail ? 0.82 : 0.9);
-    for (const layer of layers) {
-      if (!layer.visible || !layer.grid) continue;
-      const isActive = layer === activeLayer;
-      this.drawContours(layer.grid, isActive ? "rgba(255,255,255,0.55)" : layer.colour, isActive ? 1 : 1.6);
-      if (layer.chosen) this.drawChosen(layer.chosen, isActive ? "#ff3df2" : layer.colour);
-    }
-    this.drawLines();
-    if (probe) this.drawProbe(probe);
-    if (frame) this.drawPlay(frame, detail);
   }
 
   private px(m: number): number {
     return m * this.view.scale_px_per_m;
   }
 
+  /** A field rectangle (metres, any two corners) as a canvas rectangle [x, y, w, h]. */
+  private rect(x0_m: number, y0_m: number, x1_m: number, y1_m: number): [number, number, number, number] {
+    const [ax, ay] = toCanvas(this.view, x0_m, y0_m);
+    const [bx, by] = toCanvas(this.view, x1_m, y1_m);
+    return [Math.min(ax, bx), Math.min(ay, by), Math.abs(bx - ax), Math.abs(by - ay)];
+  }
+
   private cellRect(iy: number, ix: number): [number, number, number, number] {
     const f = this.field;
     const cw = f.length_m / f.nx;
     const ch = f.width_m / f.ny;
-    const [x, y] = toCanvas(this.view, -f.length_m / 2 + ix * cw, -f.width_m / 2 + (iy + 1) * ch);
-    return [x, y, this.px(cw), this.px(ch)];
+    const x = -f.length_m / 2 + ix * cw;
+    const y = -f.width_m / 2 + iy * ch;
+    return this.rect(x, y, x + cw, y + ch);
+  }
+
+  private goalRect(side: -1 | 1): [number, number, number, number] {
+    const f = this.field;
+    const x = side < 0 ? -f.length_m / 2 - f.goal_depth_m : f.length_m / 2;
+    return this.rect(x, -f.goal_width_m / 2, x + f.goal_depth_m, f.goal_width_m / 2);
   }
 
   private drawPitch(): void {
     const { ctx, field: f } = this;
-    const [x0, y0] = toCanvas(this.view, -f.length_m / 2, f.width_m / 2);
     ctx.fillStyle = "#1f6b35";
-    ctx.fillRect(x0, y0, this.px(f.length_m), this.px(f.width_m));
+    ctx.fillRect(...this.rect(-f.length_m / 2, -f.width_m / 2, f.length_m / 2, f.width_m / 2));
     for (const [side, colour] of [[-1, "#e6c200"], [1, "#2f6fe0"]] as const) {
-      const gx = side < 0 ? -f.length_m / 2 - f.goal_depth_m : f.length_m / 2;
-      const [gx0, gy0] = toCanvas(this.view, gx, f.goal_width_m / 2);
       ctx.fillStyle = colour;
       ctx.globalAlpha = 0.35;
-      ctx.fillRect(gx0, gy0, this.px(f.goal_depth_m), this.px(f.goal_width_m));
+      ctx.fillRect(...this.goalRect(side));
       ctx.globalAlpha = 1;
     }
   }
@@ -119,25 +159,24 @@ export class FieldPainter {
   /** Walls, goal mouths, centre line and circle: drawn over the heat map so they stay visible. */
   private drawLines(): void {
     const { ctx, field: f } = this;
-    const [x0, y0] = toCanvas(this.view, -f.length_m / 2, f.width_m / 2);
     ctx.lineWidth = Math.max(2, this.px(0.012));
     ctx.strokeStyle = "rgba(255,255,255,0.9)";
-    ctx.strokeRect(x0, y0, this.px(f.length_m), this.px(f.width_m));
+    ctx.strokeRect(...this.rect(-f.length_m / 2, -f.width_m / 2, f.length_m / 2, f.width_m / 2));
     ctx.lineWidth = Math.max(1, this.px(0.006));
     ctx.strokeStyle = "rgba(255,255,255,0.45)";
     ctx.beginPath();
     const [cx, cy] = toCanvas(this.view, 0, 0);
-    ctx.moveTo(cx, y0);
-    ctx.lineTo(cx, y0 + this.px(f.width_m));
+    const [, top] = toCanvas(this.view, 0, f.width_m / 2);
+    const [, bottom] = toCanvas(this.view, 0, -f.width_m / 2);
+    ctx.moveTo(cx, top);
+    ctx.lineTo(cx, bottom);
     ctx.moveTo(cx + this.px(0.25), cy);
     ctx.arc(cx, cy, this.px(0.25), 0, 2 * Math.PI);
     ctx.stroke();
     for (const [side, colour] of [[-1, "#ffd500"], [1, "#4d8dff"]] as const) {
-      const gx = side < 0 ? -f.length_m / 2 - f.goal_depth_m : f.length_m / 2;
-      const [gx0, gy0] = toCanvas(this.view, gx, f.goal_width_m / 2);
       ctx.lineWidth = Math.max(2, this.px(0.012));
       ctx.strokeStyle = colour;
-      ctx.strokeRect(gx0, gy0, this.px(f.goal_depth_m), this.px(f.goal_width_m));
+      ctx.strokeRect(...this.goalRect(side));
     }
   }
 
@@ -150,24 +189,33 @@ export class FieldPainter {
     const cctx = this.cells.getContext("2d");
     if (!cctx) return;
     const image = cctx.createImageData(nx, ny);
-    const span = hi - lo || 1;
+    const scale = 255 / (hi - lo || 1);
+    const data = image.data;
     for (let iy = 0; iy < ny; iy++) {
       for (let ix = 0; ix < nx; ix++) {
-        const [r, g, b] = rampColour(((values[iy * nx + ix] ?? lo) - lo) / span);
+        const q = Math.min(255, Math.max(0, Math.round(((values[iy * nx + ix] ?? lo) - lo) * scale))) * 3;
         const o = ((ny - 1 - iy) * nx + ix) * 4; // +y up on the field, down on the canvas
-        image.data[o] = r;
-        image.data[o + 1] = g;
-        image.data[o + 2] = b;
-        image.data[o + 3] = 255;
+        data[o] = RAMP_LUT[q] ?? 0;
+        data[o + 1] = RAMP_LUT[q + 1] ?? 0;
+        data[o + 2] = RAMP_LUT[q + 2] ?? 0;
+        data[o + 3] = 255;
       }
     }
     cctx.putImageData(image, 0, 0);
     const f = this.field;
-    const [x0, y0] = toCanvas(this.view, -f.length_m / 2, f.width_m / 2);
-    this.ctx.imageSmoothingEnabled = false; // one square per planner cell, as the planner sees it
-    this.ctx.globalAlpha = alpha;
-    this.ctx.drawImage(this.cells, x0, y0, this.px(f.length_m), this.px(f.width_m));
-    this.ctx.globalAlpha = 1;
+    const [x, y, w, h] = this.rect(-f.length_m / 2, -f.width_m / 2, f.length_m / 2, f.width_m / 2);
+    const ctx = this.ctx;
+    ctx.imageSmoothingEnabled = false; // one square per planner cell, as the planner sees it
+    ctx.globalAlpha = alpha;
+    ctx.save();
+    if (this.view.flip < 0) {
+      ctx.translate(x + w / 2, y + h / 2);
+      ctx.rotate(Math.PI);
+      ctx.translate(-(x + w / 2), -(y + h / 2));
+    }
+    ctx.drawImage(this.cells, x, y, w, h);
+    ctx.restore();
+    ctx.globalAlpha = 1;
   }
 
   private contourRings(grid: Grid): [number, number][][][] {
@@ -178,7 +226,6 @@ export class FieldPainter {
     for (let i = 1; i < CONTOUR_LEVELS; i++) levels.push(grid.lo + (span * i) / CONTOUR_LEVELS);
     const polygons = span > 0 ? contours().size([grid.nx, grid.ny]).thresholds(levels)(grid.values) : [];
     const rings = polygons.map((p) => p.coordinates.flat() as [number, number][][]);
-    if (this.contourCache.size > 64) this.contourCache.clear();
     this.contourCache.set(grid, rings);
     return rings;
   }
@@ -188,7 +235,7 @@ export class FieldPainter {
     const cw = f.length_m / grid.nx;
     const ch = f.width_m / grid.ny;
     ctx.strokeStyle = colour;
-    ctx.lineWidth = width * (window.devicePixelRatio || 1);
+    ctx.lineWidth = width * this.ratio;
     ctx.beginPath();
     for (const level of this.contourRings(grid)) {
       for (const ring of level) {
@@ -207,10 +254,10 @@ export class FieldPainter {
   private drawChosen([iy, ix]: [number, number], colour: string): void {
     const [x, y, w, h] = this.cellRect(iy, ix);
     const ctx = this.ctx;
-    ctx.lineWidth = 3 * (window.devicePixelRatio || 1);
+    ctx.lineWidth = 3 * this.ratio;
     ctx.strokeStyle = "#000";
     ctx.strokeRect(x, y, w, h);
-    ctx.lineWidth = 2 * (window.devicePixelRatio || 1);
+    ctx.lineWidth = 2 * this.ratio;
     ctx.strokeStyle = colour;
     ctx.strokeRect(x, y, w, h);
   }
@@ -219,30 +266,32 @@ export class FieldPainter {
     const [x, y, w, h] = this.cellRect(iy, ix);
     this.ctx.lineWidth = 2;
     this.ctx.setLineDash([4, 3]);
-    this.ctx.strokeStyle = "#fff";
+    this.ctx.strokeStyle = MARK.probe;
     this.ctx.strokeRect(x, y, w, h);
     this.ctx.setLineDash([]);
   }
 
-  private drawPlay(frame: FrameBody, detail: boolean): void {
+  private drawPlay(frame: FrameBody, state: FieldState): void {
     const { ctx } = this;
-    const ratio = window.devicePixelRatio || 1;
+    const ratio = this.ratio;
     const world = frame.world;
     const plan = frame.plan;
     const poses = new Map(world.home.map((r) => [r[0], r]));
-    if (plan) {
+    // Halted: nothing is sent, so no command is drawn. Paused: the last commands, faded.
+    if (plan && state.kind !== "halted" && state.kind !== "disconnected") {
+      ctx.globalAlpha = state.kind === "running" ? 1 : 0.35;
       for (const [id, command, tx, ty] of plan.robots) {
         const robot = poses.get(id);
         if (!robot || command === "halt") continue;
         if (command === "kick") {
           const from = world.ball ?? [robot[1], robot[2]];
-          this.arrow(from[0] / 1000, from[1] / 1000, tx / 1000, ty / 1000, "#ff4040", 2.5 * ratio, []);
+          this.arrow(from[0] / 1000, from[1] / 1000, tx / 1000, ty / 1000, MARK.kick, 2.5 * ratio, []);
         } else {
-          this.arrow(robot[1] / 1000, robot[2] / 1000, tx / 1000, ty / 1000, "rgba(140,230,255,0.9)", 1.5 * ratio, [6 * ratio, 4 * ratio]);
+          this.arrow(robot[1] / 1000, robot[2] / 1000, tx / 1000, ty / 1000, MARK.goto, 1.5 * ratio, [6 * ratio, 4 * ratio]);
         }
       }
+      ctx.globalAlpha = 1;
     }
-    // Ball trail, oldest faintest.
     this.trail.forEach(([bx, by], i) => {
       const [x, y] = toCanvas(this.view, bx / 1000, by / 1000);
       ctx.fillStyle = `rgba(255,150,40,${(0.5 * (i + 1)) / this.trail.length})`;
@@ -250,14 +299,19 @@ export class FieldPainter {
       ctx.arc(x, y, Math.max(1.5, this.px(BALL_RADIUS_M) * 0.6), 0, 2 * Math.PI);
       ctx.fill();
     });
-    for (const [ox, oy] of world.opponents) this.robot(ox / 1000, oy / 1000, null, "#2f6fe0", "#fff", "", false);
+    world.opponents.forEach(([ox, oy], i) => this.robot(ox / 1000, oy / 1000, null, MARK.opponent, "#fff", String(i + 1), false));
+    const health = robotHealth(frame);
     for (const [id, x, y, theta, role] of world.home) {
-      const kicker = plan?.kicker === id;
-      this.robot(x / 1000, y / 1000, theta / 1000, "#f5cf00", "#111", String(id) + (role === "goalie" ? "G" : ""), kicker);
+      const kicker = plan?.kicker === id && state.kind === "running";
+      const status = health.get(id) ?? "ok";
+      const fill = status === "failed" ? MARK.failedFill : MARK.home;
+      this.robot(x / 1000, y / 1000, theta / 1000, fill, "#111", String(id) + (role === "goalie" ? "G" : ""), kicker);
+      if (status === "failed") this.cross(x / 1000, y / 1000);
+      else if (status !== "ok") this.ring(x / 1000, y / 1000, MARK.unhealthy);
     }
     if (world.ball) {
       const [x, y] = toCanvas(this.view, world.ball[0] / 1000, world.ball[1] / 1000);
-      ctx.fillStyle = "#ff7a00";
+      ctx.fillStyle = MARK.ball;
       ctx.strokeStyle = "#000";
       ctx.lineWidth = 1.5 * ratio;
       ctx.beginPath();
@@ -265,21 +319,18 @@ export class FieldPainter {
       ctx.fill();
       ctx.stroke();
     }
-    if (detail) this.banner(frame);
+  }
+
+  private robotRadius(): number {
+    return Math.max(5 * this.ratio, this.px(ROBOT_RADIUS_M));
   }
 
   private robot(x_m: number, y_m: number, theta: number | null, fill: string, ink: string, label: string, kicker: boolean): void {
     const { ctx } = this;
-    const ratio = window.devicePixelRatio || 1;
+    const ratio = this.ratio;
     const [x, y] = toCanvas(this.view, x_m, y_m);
-    const r = Math.max(5 * ratio, this.px(ROBOT_RADIUS_M));
-    if (kicker) {
-      ctx.strokeStyle = "#ff4040";
-      ctx.lineWidth = 4 * ratio;
-      ctx.beginPath();
-      ctx.arc(x, y, r + 4 * ratio, 0, 2 * Math.PI);
-      ctx.stroke();
-    }
+    const r = this.robotRadius();
+    if (kicker) this.ring(x_m, y_m, MARK.kick);
     ctx.fillStyle = fill;
     ctx.strokeStyle = "#000";
     ctx.lineWidth = 1.5 * ratio;
@@ -288,11 +339,12 @@ export class FieldPainter {
     ctx.fill();
     ctx.stroke();
     if (theta !== null) {
-      ctx.strokeStyle = "#d0207a";
+      const flip = this.view.flip;
+      ctx.strokeStyle = MARK.heading;
       ctx.lineWidth = 3 * ratio;
       ctx.beginPath();
       ctx.moveTo(x, y);
-      ctx.lineTo(x + Math.cos(theta) * r * 1.35, y - Math.sin(theta) * r * 1.35);
+      ctx.lineTo(x + flip * Math.cos(theta) * r * 1.35, y - flip * Math.sin(theta) * r * 1.35);
       ctx.stroke();
     }
     if (label) {
@@ -304,7 +356,31 @@ export class FieldPainter {
     }
   }
 
-  private arrow(x0: number, y0: number, x1: number, y1: number, colour: string, width: number, dash: number[]): void {
+  private ring(x_m: number, y_m: number, colour: string): void {
+    const { ctx } = this;
+    const [x, y] = toCanvas(this.view, x_m, y_m);
+    ctx.strokeStyle = colour;
+    ctx.lineWidth = 4 * this.ratio;
+    ctx.beginPath();
+    ctx.arc(x, y, this.robotRadius() + 4 * this.ratio, 0, 2 * Math.PI);
+    ctx.stroke();
+  }
+
+  private cross(x_m: number, y_m: number): void {
+    const { ctx } = this;
+    const [x, y] = toCanvas(this.view, x_m, y_m);
+    const r = this.robotRadius() * 1.25;
+    ctx.strokeStyle = MARK.failed;
+    ctx.lineWidth = 4 * this.ratio;
+    ctx.beginPath();
+    ctx.moveTo(x - r, y - r);
+    ctx.lineTo(x + r, y + r);
+    ctx.moveTo(x + r, y - r);
+    ctx.lineTo(x - r, y + r);
+    ctx.stroke();
+  }
+
+  arrow(x0: number, y0: number, x1: number, y1: number, colour: string, width: number, dash: number[]): void {
     const { ctx } = this;
     const [a, b] = toCanvas(this.view, x0, y0);
     const [c, d] = toCanvas(this.view, x1, y1);
@@ -327,19 +403,7 @@ export class FieldPainter {
     ctx.fill();
   }
 
-  private banner(frame: FrameBody): void {
-    const { ctx } = this;
-    const ratio = window.devicePixelRatio || 1;
-    const mode = frame.plan?.mode ?? "—";
-    const text = frame.state !== "running" ? `${frame.state.toUpperCase()}` : mode.toUpperCase();
-    const colour = frame.state !== "running" ? "#ff4040" : mode === "attack" ? "#ff9d00" : "#35b0ff";
-    ctx.font = `bold ${Math.round(15 * ratio)}px system-ui, sans-serif`;
-    ctx.textAlign = "left";
-    ctx.textBaseline = "top";
-    const w = ctx.measureText(text).width + 14 * ratio;
-    ctx.fillStyle = "rgba(0,0,0,0.6)";
-    ctx.fillRect(6 * ratio, 4 * ratio, w, 22 * ratio);
-    ctx.fillStyle = colour;
-    ctx.fillText(text, 13 * ratio, 8 * ratio);
+  get context(): CanvasRenderingContext2D {
+    return this.ctx;
   }
 }

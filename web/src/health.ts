@@ -25,7 +25,7 @@ export function showRunState(state: string): void {
   $("run-state").dataset["state"] = state;
 }
 
-export function showHealth(frame: FrameBody, rates: Rates, lastFrameMs: number, controls: MatchControls): void {
+export function showHealth(frame: FrameBody, rates: Rates, lastFrameMs: number, controls: MatchControls, live: boolean): void {
   $("timings").replaceChildren(
     ...STAGES.filter((s) => frame.timings[s]).map((stage) => {
       const [last, p50, p99] = frame.timings[stage] ?? [0, 0, 0];
@@ -37,12 +37,18 @@ export function showHealth(frame: FrameBody, rates: Rates, lastFrameMs: number, 
   const v = frame.vision;
   const r = frame.radio;
   const sim = frame.sim;
-  setText("loop-rate", `${frame.loop_hz.toFixed(1)} Hz`);
+  const age_s = (performance.now() - lastFrameMs) / 1000;
+  // Without the stream the last loop rate is history, not health: say how old it is.
+  setText("loop-rate", live ? `${frame.loop_hz.toFixed(1)} Hz` : `unknown: no frame for ${age_s.toFixed(1)} s (last ${frame.loop_hz.toFixed(1)} Hz)`);
+  $("loop-rate").dataset["ok"] = String(live);
   setText("render-fps", `${rates.renderFps.toFixed(0)} fps (${rates.drawMs.toFixed(1)} ms/draw)`);
   showRunState(frame.state);
   setText("plan-mode", frame.plan ? `${frame.plan.mode}, kicker ${frame.plan.kicker ?? "–"}, ${frame.plan.elapsed_us.toFixed(0)} µs` : "no plan");
-  setText("vision-status", `${v.status}${v.stale ? " (STALE: robots held)" : ""}; seen ${v.home_seen} home, ball ${v.ball_seen ? "yes" : "no"}; ${v.frame_errors} bad frames`);
-  $("vision-status").dataset["ok"] = String(!v.stale);
+  // Paused or halted, no fresh frames are expected: vision waiting is not a fault then.
+  const expected = frame.state !== "running";
+  const stale = v.stale ? (expected ? " (waiting: the match is " + frame.state + ")" : " (STALE: robots held)") : "";
+  setText("vision-status", `${v.status}${stale}; seen ${v.home_seen} home, ball ${v.ball_seen ? "yes" : "no"}; ${v.frame_errors} bad frames`);
+  $("vision-status").dataset["ok"] = String(!v.stale || expected);
   setText("radio-status", `${r.link_up ? "link up" : "LINK DOWN"}; ${r.frames_per_s.toFixed(0)} frames/s, ${r.frames_sent} sent, ${r.dropped_stale} stale dropped${r.last_error ? "; " + r.last_error : ""}${frame.sent ? "" : "; holding (HALT)"}`);
   $("radio-status").dataset["ok"] = String(r.link_up);
   setText("sim-status", sim ? `${sim.clock_s.toFixed(1)} s, score ${sim.score[0]}–${sim.score[1]}, ×${sim.speed}, ${sim.opponents}${sim.failed.length ? ", failed " + sim.failed.join(" ") : ""}${sim.holding ? ", referee holding" : ""}` : "no simulator");

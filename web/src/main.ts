@@ -1,19 +1,42 @@
-// The dashboard: the live stream (stream.ts) into the field view and overlays, the hover probe
-// (probe.ts), health and timing (health.ts); the weight, preset and match controls over the REST API.
+// The dashboard: the panels (layout.ts) and the live stream (stream.ts) into the field view, its
+// state marks and legend, the overlays, the hover probe, the robots and health; the weight, preset
+// and match controls over the REST API; the keyboard (shortcuts.ts).
 
 import { $, Api, feedback, takeToken } from "./api.js";
 import { MatchControls } from "./controls.js";
+import { FieldNav } from "./field_nav.js";
+import { drawState, fieldState } from "./field_state.js";
 import { FieldPainter } from "./field_view.js";
-import { cellOf, type FieldSpec, toCanvas, toField } from "./geometry.js";
+import { cellOf, type FieldSpec, toCanvas } from "./geometry.js";
 import { pollHealth, showEvents, showHealth, showRunState } from "./health.js";
+import { startLayout, registerPanel } from "./layout.js";
+import { buildLegend, showColourBar } from "./legend.js";
 import { Overlays, buildPicker } from "./overlays.js";
 import { ParamsPanel, Presets } from "./params.js";
 import { Probe } from "./probe.js";
 import type { FrameBody, Grid, Hello, ParamSpec } from "./protocol.js";
+import { RobotsPanel } from "./robots.js";
+import { bindShortcuts } from "./shortcuts.js";
 import { type ConnectionState, LiveStream } from "./stream.js";
 import type { DashboardInfo } from "./wire.gen.js";
 
+/** The core panels; other modules (replay, tune) add theirs with registerPanel too. */
+function registerCorePanels(): void {
+  const body = (id: string): HTMLElement => $(`panel-${id}`);
+  registerPanel({ id: "field", title: "Field", element: body("field"), phoneOrder: 0 });
+  registerPanel({ id: "weights", title: "Weights", element: body("weights"), place: { near: "field", direction: "right" }, width_px: Math.min(470, Math.round(window.innerWidth * 0.36)) });
+  registerPanel({ id: "match", title: "Match", element: body("match"), place: { near: "weights", direction: "above" }, height_px: 250, phoneOrder: 1 });
+  registerPanel({ id: "health", title: "Health", element: body("health"), place: { near: "match", direction: "within" }, phoneOrder: 3 });
+  registerPanel({ id: "log", title: "Log", element: body("log"), place: { near: "weights", direction: "below" }, height_px: 120 });
+  registerPanel({ id: "overlays", title: "Overlays", element: body("overlays"), place: { near: "field", direction: "below" }, height_px: 250 });
+  registerPanel({ id: "robots", title: "Robots", element: body("robots"), place: { near: "overlays", direction: "within" }, phoneOrder: 2 });
+  registerPanel({ id: "probe", title: "Probe", element: body("probe"), place: { near: "overlays", direction: "right" }, width_px: 300 });
+}
+
 const api = new Api(takeToken());
+let painter: FieldPainter | null = null;
+let overlays: Overlays | null = null;
+let nav: FieldNav | null = null;
 const stats = {
   renderFps: 0,
   streamFps: 0,
@@ -29,20 +52,24 @@ const stats = {
     return [rect.left + x / ratio, rect.top + y / ratio];
   },
   chosen: (key: string): [number, number] | null => overlays?.layers.find((l) => l.key === key)?.chosen ?? null,
+  state: (): string => currentState().kind,
 };
 (window as unknown as { __maps: typeof stats }).__maps = stats;
 
 let hello: Hello | null = null;
 let frame: FrameBody | null = null;
 let lastFrameMs = 0;
-let painter: FieldPainter | null = null;
-let overlays: Overlays | null = null;
+let live = false;
+let resettingSinceMs: number | null = null;
 let dirty = true;
 let streamCount = 0;
+registerCorePanels();
+const layout = startLayout($("layout"));
 const panel = new ParamsPanel(api, $("params"), $("change-log"));
 const controls = new MatchControls(api);
 const presets = new Presets(api, $("preset-select") as HTMLSelectElement, (p: ParamSpec[]) => panel.update(p, true));
 const probe = new Probe(api, $("probe"));
+const robots = new RobotsPanel();
 const stream = new LiveStream({
   hello: (h) => {
     const first = hello === null;
@@ -57,6 +84,20 @@ function setConnection(text: string, state: ConnectionState): void {
   const node = $("connection");
   node.textContent = text;
   node.dataset["state"] = state;
+  live = state === "live";
+  dirty = true;
+}
+
+/** A reset shows as resetting until vision sees the new kick-off (or 5 s pass). */
+function resetting(now: number): boolean {
+  if (resettingSinceMs === null) return false;
+  if (now - resettingSinceMs > 5000 || (frame && !frame.vision.stale && now - resettingSinceMs > 300)) resettingSinceMs = null;
+  return resettingSinceMs !== null;
+}
+
+function currentState(): ReturnType<typeof fieldState> {
+  const now = performance.now();
+  return fieldState(frame, live, (now - lastFrameMs) / 1000, resetting(now));
 }
 
 function onFrame(body: FrameBody, grids: Map<string, Grid>): void {
@@ -65,6 +106,7 @@ function onFrame(body: FrameBody, grids: Map<string, Grid>): void {
   streamCount++;
   stats.frames++;
   painter?.pushBall(body.world.ball);
+  robots.track(body);
   if (overlays) {
     for (const layer of overlays.layers) {
       const grid = grids.get(layer.key);
@@ -75,6 +117,10 @@ function onFrame(body: FrameBody, grids: Map<string, Grid>): void {
     }
   }
   if (body.events?.some((e) => e.kind === "params")) void panel.poll();
+  if (body.events?.some((e) => e.kind === "reset")) {
+    resettingSinceMs = performance.now();
+    painter?.trail.splice(0); // the old ball's trail is of the match that was reset
+  }
   if (body.events) showEvents(body.events);
   controls.setRobots(body.world.home.map((r) => r[0]));
   showRunState(body.state);
@@ -85,7 +131,8 @@ function onFrame(body: FrameBody, grids: Map<string, Grid>): void {
 
 function setUp(h: Hello): void {
   const field: FieldSpec = h.field;
-  painter = new FieldPainter($("field") as HTMLCanvasElement, field);
+  const view = new FieldPainter($("field") as HTMLCanvasElement, field);
+  painter = view;
   const layers = new Overlays($("layers"), field);
   overlays = layers;
   layers.onChange = () => {
@@ -101,33 +148,48 @@ function setUp(h: Hello): void {
   });
   layers.add("kick_to");
   probe.show();
-  const canvas = painter.canvas;
-  canvas.addEventListener("mousemove", (event) => {
-    if (!painter) return;
-    const ratio = window.devicePixelRatio || 1;
-    const rect = canvas.getBoundingClientRect();
-    const [x_m, y_m] = toField(painter.view, (event.clientX - rect.left) * ratio, (event.clientY - rect.top) * ratio);
-    const inside = Math.abs(x_m) <= field.length_m / 2 && Math.abs(y_m) <= field.width_m / 2;
-    if (probe.moveTo(inside ? cellOf(field, x_m, y_m) : null)) dirty = true;
-  });
-  canvas.addEventListener("mouseleave", () => {
-    probe.moveTo(null);
-    dirty = true;
+  const inside = (x_m: number, y_m: number): boolean => Math.abs(x_m) <= field.length_m / 2 && Math.abs(y_m) <= field.width_m / 2;
+  nav = new FieldNav(
+    view,
+    (p) => {
+      if (probe.moveTo(p && inside(p[0], p[1]) ? cellOf(field, p[0], p[1]) : null)) dirty = true;
+    },
+    () => (dirty = true),
+  );
+  const move = nav;
+  bindShortcuts({
+    start: () => void controls.start(),
+    pause: () => void controls.pause(),
+    nextOverlay: () => layers.next(),
+    flip: () => move.flip(),
+    fit: () => move.fit(),
   });
 }
 
 // --- the render loop --------------------------------------------------------------------------
 
 let windowStart = performance.now();
+let lastSmallMs = 0;
+let lastStateMs = 0;
 let drawTotal = 0;
 let drawCount = 0;
 function render(now: number): void {
-  if (dirty && painter && overlays) {
+  // While the stream is down the view redraws 4 times a second: the frame's age keeps counting.
+  if (!live && now - lastStateMs > 250) dirty = true;
+  if (dirty && painter && overlays && painter.resize()) {
     const t0 = performance.now();
-    painter.resize();
-    painter.draw(frame, overlays.layers, overlays.active, probe.cell, true);
-    // The small views follow at a quarter of the rate: they are for glancing, the main view is live.
-    if (stats.draws % 4 === 0) overlays.draw(frame);
+    const state = currentState();
+    lastStateMs = now;
+    painter.draw(frame, overlays.layers, overlays.active, probe.cell, state);
+    nav?.draw();
+    drawState(painter.context, state, frame?.plan?.mode ?? null, painter.ratio);
+    // The small views and the tables follow at 4 Hz: they are for glancing, the main view is live.
+    if (now - lastSmallMs > 250) {
+      lastSmallMs = now;
+      overlays.draw();
+      showColourBar(overlays.activeLayer(), frame === null);
+      if (frame) robots.show(frame);
+    }
     drawTotal += performance.now() - t0;
     drawCount++;
     stats.draws++;
@@ -140,7 +202,7 @@ function render(now: number): void {
     stats.drawMs = drawCount ? drawTotal / drawCount : 0;
     drawCount = streamCount = drawTotal = 0;
     windowStart = now;
-    if (frame) showHealth(frame, stats, lastFrameMs, controls);
+    if (frame) showHealth(frame, stats, lastFrameMs, controls, live);
     if (probe.cell) probe.show();
   }
   requestAnimationFrame(render);
@@ -158,15 +220,24 @@ async function start(): Promise<void> {
       feedback("the token in the link is wrong: the controls are read-only", false);
     }
   }
-  $("access").textContent = authorised ? "operator (token accepted)" : "read-only: open the link with ?token= that the console printed";
+  $("access").textContent = authorised ? "operator" : "read-only: open the link with ?token= that the console printed";
+  $("access").title = authorised ? "the token was accepted: the controls are live" : "";
   $("access").dataset["ok"] = String(authorised);
   document.body.dataset["authorised"] = String(authorised);
   panel.setEnabled(authorised);
   controls.setEnabled(authorised);
+  buildLegend();
+  // The legend starts open where there is room for it beside a large field view.
+  ($("legend-box") as HTMLDetailsElement).open = window.innerWidth >= 1400 && window.innerHeight >= 900;
   ($("param-search") as HTMLInputElement).addEventListener("input", (e) => panel.filter((e.target as HTMLInputElement).value));
   $("params-reset-all").addEventListener("click", () => void panel.resetAll());
+  $("params-undo").addEventListener("click", () => void panel.undoReset());
   $("preset-save").addEventListener("click", () => void presets.save(($("preset-name") as HTMLInputElement).value.trim()));
   $("preset-load").addEventListener("click", () => void presets.load(($("preset-select") as HTMLSelectElement).value));
+  $("layout-reset").addEventListener("click", () => {
+    layout.reset();
+    feedback("layout back to the default", true);
+  });
   window.addEventListener("resize", () => (dirty = true));
   try {
     const info = await api.get<DashboardInfo>("/api/dashboard");

@@ -1,10 +1,11 @@
 // The overlay layers: which working fields (or single elements) are subscribed and drawn, each
-// with a colour, a visibility toggle and a small live view of its own.
+// with a colour, a visibility toggle, a small live view of its own, and one of them chosen by the
+// operator (never by adding a layer) as the heat map of the main view.
 
 import { el } from "./api.js";
 import { FieldPainter, type Layer } from "./field_view.js";
 import type { FieldSpec } from "./geometry.js";
-import { type FrameBody, type Hello, fieldKey } from "./protocol.js";
+import { type Hello, fieldKey } from "./protocol.js";
 
 const COLOURS = ["#ff3df2", "#00e5ff", "#ffb000", "#7cff4d", "#ff5b5b", "#b48cff", "#ffffff", "#00ff9d"];
 export const MAX_LAYERS = 8;
@@ -31,10 +32,7 @@ export class Overlays {
   }
 
   add(key: string): boolean {
-    if (this.entries.has(key)) {
-      this.setActive(key);
-      return true;
-    }
+    if (this.entries.has(key)) return true;
     if (this.layers.length >= MAX_LAYERS) return false;
     const used = new Set(this.layers.map((l) => l.colour));
     const colour = COLOURS.find((c) => !used.has(c)) ?? "#ffffff";
@@ -42,30 +40,35 @@ export class Overlays {
     const canvas = el("canvas", { class: "mini-field", "data-testid": `overlay-canvas-${key}` });
     const toggle = el("input", { type: "checkbox", "data-testid": `overlay-toggle-${key}`, title: "show this layer" });
     toggle.checked = true;
+    const heat = el("input", { type: "radio", name: "overlay-active", "data-testid": `overlay-active-${key}`, title: "show this layer as the heat map" });
     const remove = el("button", { class: "mini", title: "remove this layer", "data-testid": `overlay-remove-${key}`, text: "×" });
     const value = el("span", { class: "layer-range", "data-testid": `overlay-range-${key}` });
     const item = el(
       "li",
       { class: "layer", "data-testid": `overlay-${key}`, "data-key": key },
-      el("div", { class: "layer-head" }, toggle, el("span", { class: "swatch", style: `background:${colour}` }), el("span", { class: "layer-key", text: key }), value, remove),
+      el("div", { class: "layer-head" }, toggle, el("span", { class: "swatch", style: `background:${colour}` }), el("span", { class: "layer-key", text: key, title: key }), remove),
+      el("label", { class: "layer-heat" }, heat, " heat map ", value),
       canvas,
     );
     toggle.addEventListener("change", () => {
       layer.visible = toggle.checked;
       this.onChange();
     });
+    heat.addEventListener("change", () => {
+      if (heat.checked) this.setActive(key);
+    });
     remove.addEventListener("click", (event) => {
       event.stopPropagation();
       this.remove(key);
-    });
-    item.addEventListener("click", (event) => {
-      if (event.target !== toggle) this.setActive(key);
     });
     this.list.append(item);
     const painter = new FieldPainter(canvas, this.field);
     this.layers.push(layer);
     this.entries.set(key, { layer, item, painter });
-    this.setActive(key);
+    // A new layer draws its contours; the heat map stays the operator's choice (the first layer
+    // becomes it only when there is none).
+    if (this.active === null) this.setActive(key);
+    else this.onChange();
     return true;
   }
 
@@ -86,17 +89,36 @@ export class Overlays {
     this.onChange();
   }
 
-  private markActive(): void {
-    for (const [key, entry] of this.entries) entry.item.classList.toggle("active", key === this.active);
+  /** The next layer becomes the heat map (the "next overlay" shortcut). */
+  next(): string | null {
+    if (this.layers.length === 0) return null;
+    const at = this.layers.findIndex((l) => l.key === this.active);
+    const key = this.layers[(at + 1) % this.layers.length]?.key ?? null;
+    if (key) this.setActive(key);
+    return key;
   }
 
-  draw(frame: FrameBody | null): void {
+  activeLayer(): Layer | null {
+    return this.layers.find((l) => l.key === this.active) ?? null;
+  }
+
+  private markActive(): void {
+    for (const [key, entry] of this.entries) {
+      entry.item.classList.toggle("active", key === this.active);
+      const radio = entry.item.querySelector<HTMLInputElement>('input[type="radio"]');
+      if (radio) radio.checked = key === this.active;
+    }
+  }
+
+  /** The small views (each only when it is on screen) and each layer's range. */
+  draw(): void {
     for (const entry of this.entries.values()) {
       const { layer, painter } = entry;
-      painter.resize();
-      painter.draw(frame, [layer], layer.key, null, false);
       const range = entry.item.querySelector<HTMLElement>(".layer-range");
-      if (range && layer.grid) range.textContent = `${layer.grid.lo.toFixed(1)} … ${layer.grid.hi.toFixed(1)}`;
+      const grid = layer.grid;
+      const text = grid === null ? "" : grid.hi > grid.lo ? `${grid.lo.toFixed(1)} … ${grid.hi.toFixed(1)}` : "no data for this robot";
+      if (range && range.textContent !== text) range.textContent = text;
+      if (painter.resize()) painter.drawLayer(layer);
     }
   }
 }

@@ -21,6 +21,7 @@ export class ParamsPanel {
   private rev = 0;
   private enabled = false;
   private polling = false;
+  private undo: Record<string, number> | null = null;
 
   constructor(
     private readonly api: Api,
@@ -95,8 +96,7 @@ export class ParamsPanel {
     }
     try {
       const out = await this.api.send<ParamsOut>("PUT", "/api/params", { [name]: value });
-      row.message.textContent = "";
-      row.root.classList.remove("refused");
+      this.clearRefusals(); // an older refusal no longer describes what the server holds
       this.update(out.params, true);
       feedback(`${name} = ${value} (applies on the next tick)`, true);
       void this.poll();
@@ -104,6 +104,13 @@ export class ParamsPanel {
       this.refuse(row, error instanceof ApiError ? error.message : String(error));
     } finally {
       row.editing = false;
+    }
+  }
+
+  private clearRefusals(): void {
+    for (const other of this.rows.values()) {
+      other.message.textContent = "";
+      other.root.classList.remove("refused");
     }
   }
 
@@ -143,13 +150,36 @@ export class ParamsPanel {
   }
 
   async resetAll(): Promise<void> {
+    // What "Undo reset" puts back: the values that differed from their defaults.
+    const before: Record<string, number> = {};
+    for (const row of this.rows.values()) if (row.spec.value !== row.spec.default) before[row.spec.name] = row.spec.value;
     try {
       const out = await this.api.send<ParamsOut>("POST", "/api/params/reset");
+      this.clearRefusals();
       this.update(out.params, true);
-      feedback("every parameter back to its default", true);
+      this.undo = Object.keys(before).length ? before : null;
+      const undo = document.getElementById("params-undo");
+      if (undo) undo.hidden = this.undo === null;
+      feedback(this.undo ? `every parameter back to its default (${Object.keys(before).length} changed; Undo reset puts them back)` : "every parameter back to its default", true);
       void this.poll();
     } catch (error) {
       feedback(`reset refused: ${String(error instanceof Error ? error.message : error)}`, false);
+    }
+  }
+
+  async undoReset(): Promise<void> {
+    const values = this.undo;
+    if (!values) return;
+    try {
+      const out = await this.api.send<ParamsOut>("PUT", "/api/params", values);
+      this.undo = null;
+      const undo = document.getElementById("params-undo");
+      if (undo) undo.hidden = true;
+      this.update(out.params, true);
+      feedback(`reset undone: ${Object.keys(values).length} values back`, true);
+      void this.poll();
+    } catch (error) {
+      feedback(`undo refused: ${String(error instanceof Error ? error.message : error)}`, false);
     }
   }
 
@@ -198,6 +228,11 @@ export class Presets {
   }
 
   async save(name: string): Promise<void> {
+    if (!name) {
+      feedback("preset not saved: give it a name first", false);
+      document.getElementById("preset-name")?.focus();
+      return;
+    }
     try {
       await this.api.send("PUT", `/api/presets/${encodeURIComponent(name)}`);
       await this.refresh();
