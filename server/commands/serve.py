@@ -9,6 +9,7 @@ finishes the recording.
 from __future__ import annotations
 
 import argparse
+import errno
 import signal
 import socket
 import sys
@@ -97,12 +98,22 @@ def _bind(settings: ConsoleSettings) -> socket.socket:
         sock.bind((settings.host, settings.port))
     except OSError as error:
         sock.close()
+        if error.errno == errno.EADDRINUSE:
+            raise UserError(
+                f"port {settings.port} on {settings.host} is taken (another console?): pick "
+                f'another with --port N (make run ARGS="--port N")'
+            ) from None
         raise UserError(
             f"cannot listen on {settings.host}:{settings.port}: {error.strerror}"
         ) from None
     sock.listen(128)
     sock.set_inheritable(True)
     return sock
+
+
+def _say(text: str) -> None:
+    line = text if text.startswith(" ") else f"maps-console: {text}"
+    print(line, file=sys.stderr, flush=True)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -127,11 +138,17 @@ def run(args: argparse.Namespace) -> int:
         settings = settings.model_copy(update={"record": None})
     settings = settings.with_token()
     sock = _bind(settings)
+    started_ns = time.monotonic_ns()
+    # Start-up takes seconds (numba loads or compiles the planner's kernels): say what is going on.
+    where = f"{settings.host}:{sock.getsockname()[1]}"
+    _say(f"starting on {where} (source {settings.source}, radio {settings.radio})")
+    _say("  opening the devices and loading the planner's kernels (numba compiles them once)...")
     try:
         console = build_console(settings)
     except BaseException:
         sock.close()
         raise
+    _say(f"  ready in {(time.monotonic_ns() - started_ns) / 1e9:.1f} s; starting the web server")
     app = create_app(settings, build=lambda _: console)
     config = uvicorn.Config(
         app,

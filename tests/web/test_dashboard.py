@@ -82,6 +82,7 @@ def test_overlay_draws_and_probe_matches_the_server(
     page.get_by_test_id("overlay-robot").select_option(str(robot))
     page.get_by_test_id("overlay-add").click()
     expect(page.get_by_test_id(f"overlay-{key}")).to_be_visible()
+    page.get_by_test_id(f"overlay-active-{key}").check()  # the operator picks the heat map
     expect(page.get_by_test_id(f"overlay-range-{key}")).not_to_have_text("", timeout=10_000)
     before = canvas_pixels(page, "field-canvas")
     assert before["green"] < before["total"] * 0.2  # the heat map covers the carpet

@@ -42,7 +42,7 @@ export function showHealth(frame: FrameBody, rates: Rates, lastFrameMs: number, 
   setText("loop-rate", live ? `${frame.loop_hz.toFixed(1)} Hz` : `unknown: no frame for ${age_s.toFixed(1)} s (last ${frame.loop_hz.toFixed(1)} Hz)`);
   $("loop-rate").dataset["ok"] = String(live);
   setText("render-fps", `${rates.renderFps.toFixed(0)} fps (${rates.drawMs.toFixed(1)} ms/draw)`);
-  showRunState(frame.state);
+  showRunState(live ? frame.state : "unknown");
   setText("plan-mode", frame.plan ? `${frame.plan.mode}, kicker ${frame.plan.kicker ?? "–"}, ${frame.plan.elapsed_us.toFixed(0)} µs` : "no plan");
   // Paused or halted, no fresh frames are expected: vision waiting is not a fault then.
   const expected = frame.state !== "running";

@@ -53,6 +53,12 @@ const stats = {
   },
   chosen: (key: string): [number, number] | null => overlays?.layers.find((l) => l.key === key)?.chosen ?? null,
   state: (): string => currentState().kind,
+  /** Where a home robot of the latest frame is drawn on the page. */
+  robotPoint: (id: number): [number, number] | null => {
+    const robot = frame?.world.home.find((r) => r[0] === id);
+    return robot ? stats.pagePoint(robot[1] / 1000, robot[2] / 1000) : null;
+  },
+  layout: (): string | null => layout.mode(),
 };
 (window as unknown as { __maps: typeof stats }).__maps = stats;
 
@@ -85,6 +91,10 @@ function setConnection(text: string, state: ConnectionState): void {
   node.textContent = text;
   node.dataset["state"] = state;
   live = state === "live";
+  if (!live) {
+    // The last state heard is history now: the header must not keep saying "running".
+    showRunState("unknown");
+  }
   dirty = true;
 }
 
@@ -187,7 +197,8 @@ function render(now: number): void {
     if (now - lastSmallMs > 250) {
       lastSmallMs = now;
       overlays.draw();
-      showColourBar(overlays.activeLayer(), frame === null);
+      const shown = overlays.activeLayer();
+      showColourBar(shown?.visible ? shown : null, frame === null);
       if (frame) robots.show(frame);
     }
     drawTotal += performance.now() - t0;

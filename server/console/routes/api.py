@@ -8,7 +8,7 @@ from fastapi import APIRouter, Body, HTTPException, status
 
 from server.console import schemas, views
 from server.console.recorder import PART_SUFFIX
-from server.console.routes.deps import Authorised, ConsoleDep, in_loop
+from server.console.routes.deps import Authorised, Client, ConsoleDep, in_loop
 from server.maps.params import DEFAULT_PARAMS, ParamError, Params
 
 router = APIRouter(prefix="/api")
@@ -39,17 +39,18 @@ def get_params(console: ConsoleDep) -> schemas.ParamsOut:
 @router.put("/params", tags=["params"], dependencies=Authorised)
 async def put_params(
     console: ConsoleDep,
+    client: Client,
     update: schemas.ParamsUpdate = Body(...),  # type: ignore[valid-type]  # noqa: B008
 ) -> schemas.ParamsOut:
     """A partial update ``{name: value}``: all or nothing, applied on the next tick."""
     changes: dict[str, Any] = update.model_dump(exclude_unset=True)  # type: ignore[attr-defined]
-    return await _apply(console, lambda current: current.updated(changes), changes, "api")
+    return await _apply(console, lambda current: current.updated(changes), changes, client)
 
 
 @router.post("/params/reset", tags=["params"], dependencies=Authorised)
-async def reset_params(console: ConsoleDep) -> schemas.ParamsOut:
+async def reset_params(console: ConsoleDep, client: Client) -> schemas.ParamsOut:
     """Every parameter back to its default."""
-    return await _apply(console, lambda _: DEFAULT_PARAMS, {}, "api reset")
+    return await _apply(console, lambda _: DEFAULT_PARAMS, {}, f"{client} reset")
 
 
 async def _apply(

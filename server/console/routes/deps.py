@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import Callable
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any, Literal, TypeVar
 
-from fastapi import Depends, HTTPException, Request, status
+from fastapi import Depends, Header, HTTPException, Request, status
 
 from server.console.runtime import Console
 from server.console.security import require_token
@@ -24,6 +24,22 @@ def get_console(request: Request) -> Console:
 
 ConsoleDep = Annotated[Console, Depends(get_console)]
 Authorised = [Depends(require_token)]
+
+ClientName = Literal["api", "dashboard"]
+
+
+def client_name(
+    x_maps_client: Annotated[
+        ClientName,
+        Header(description="who makes the change, for the change log (default `api`)"),
+    ] = "api",
+) -> ClientName:
+    """Who a change is by, as the change log records it: the dashboard says so in a header;
+    a bare API call is ``api``. Any other value is a 422 naming the header."""
+    return x_maps_client
+
+
+Client = Annotated[ClientName, Depends(client_name)]
 
 
 async def in_loop(console: Console, fn: Callable[[], T]) -> T:

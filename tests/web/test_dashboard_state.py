@@ -1,0 +1,163 @@
+"""The field view says what is going on, as its legend says: a failed robot is crossed out in red,
+a halt draws a red banner and no commands, a pause an amber banner with the commands faded, and a
+lost stream dims the view and names the last frame's age. Checked on the canvas's own pixels."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from playwright.sync_api import Page, WebSocketRoute, expect
+
+from tests.console.servers import TOKEN
+from tests.web.conftest import Dashboard, Opener
+
+# The painter's colours (web/src/field_state.ts, MARK), matched within a few levels.
+COUNT = """([box, colours]) => {
+    const c = document.querySelector('[data-testid="field-canvas"]');
+    const ratio = window.devicePixelRatio || 1;
+    const r = c.getBoundingClientRect();
+    let [x0, y0, w, h] = box ? box : [r.left, r.top, r.width, r.height];
+    x0 = Math.max(0, Math.round((x0 - r.left) * ratio)); y0 = Math.max(0, Math.round((y0 - r.top) * ratio));
+    w = Math.min(c.width - x0, Math.round(w * ratio)); h = Math.min(c.height - y0, Math.round(h * ratio));
+    const d = c.getContext('2d').getImageData(x0, y0, w, h).data;
+    const counts = {};
+    let light = 0;
+    for (const name in colours) counts[name] = 0;
+    for (let i = 0; i < d.length; i += 4) {
+        light += d[i] + d[i + 1] + d[i + 2];
+        for (const [name, [R, G, B]] of Object.entries(colours)) {
+            if (Math.abs(d[i] - R) + Math.abs(d[i + 1] - G) + Math.abs(d[i + 2] - B) < 24) counts[name]++;
+        }
+    }
+    counts.mean = light / (3 * d.length / 4);
+    counts.total = d.length / 4;
+    return counts;
+}"""
+COLOURS = {
+    "failed": [255, 31, 31],
+    "failed_fill": [110, 110, 110],
+    "goto": [140, 230, 255],
+    "kick": [255, 64, 64],
+    "halted": [224, 16, 42],
+    "paused": [255, 176, 0],
+    "disconnected": [154, 164, 174],
+}
+
+
+def count(page: Page, box: list[float] | None = None) -> dict[str, Any]:
+    result: dict[str, Any] = page.evaluate(COUNT, [box, COLOURS])
+    return result
+
+
+def top_band(page: Page) -> list[float]:
+    r = page.get_by_test_id("field-canvas").bounding_box()
+    assert r is not None
+    return [r["x"], r["y"], r["width"], 14.0]
+
+
+def open_live(open_page: Opener, dashboard: Dashboard) -> tuple[Page, list[str]]:
+    page, errors = open_page(f"{dashboard.url}/?token={TOKEN}")
+    expect(page.get_by_test_id("connection")).to_have_text("live", timeout=20_000)
+    page.wait_for_function("window.__maps && window.__maps.frames > 5", timeout=20_000)
+    page.get_by_test_id("overlay-toggle-kick_to").uncheck()  # the pitch and the marks only
+    page.wait_for_timeout(300)
+    return page, errors
+
+
+def test_a_failed_robot_is_crossed_out(
+    dashboard: Dashboard, open_page: Opener, artifacts: Path
+) -> None:
+    page, errors = open_live(open_page, dashboard)
+    robot = next(r for r in dashboard.http.get("/api/state").json()["world"]["home"])["id"]
+
+    def around() -> dict[str, Any]:
+        point = page.evaluate(f"window.__maps.robotPoint({robot})")
+        return count(page, [point[0] - 22, point[1] - 22, 44, 44])
+
+    assert around()["failed"] == 0
+    try:
+        assert dashboard.http.post(f"/api/match/robots/{robot}/failure", json={"failed": True})
+        expect(page.get_by_test_id(f"robot-health-{robot}")).to_have_text("failed")
+        page.wait_for_timeout(200)
+        marks = around()
+        assert marks["failed"] > 20 and marks["failed_fill"] > 20
+        expect(page.get_by_test_id(f"robot-row-{robot}")).to_have_attribute("data-health", "failed")
+        page.screenshot(path=str(artifacts / "dashboard-failed-robot.png"))
+    finally:
+        dashboard.http.post(f"/api/match/robots/{robot}/failure", json={"failed": False})
+    expect(page.get_by_test_id(f"robot-health-{robot}")).to_have_text("ok")
+    assert around()["failed"] == 0
+    assert errors == []
+
+
+def test_halt_and_pause_draw_their_banners_and_no_live_commands(
+    dashboard: Dashboard, open_page: Opener, artifacts: Path
+) -> None:
+    page, errors = open_live(open_page, dashboard)
+    running = count(page)
+    assert running["goto"] > 30  # the goto arrows are drawn while running
+    assert count(page, top_band(page))["halted"] == 0
+    try:
+        assert dashboard.http.post("/api/match/halt").status_code == 200
+        page.wait_for_function("window.__maps.state() === 'halted'")
+        page.wait_for_timeout(200)
+        halted = count(page)
+        assert halted["goto"] == 0 and halted["kick"] < 20  # nothing is sent, nothing is drawn
+        band = count(page, top_band(page))
+        assert band["halted"] > band["total"] * 0.5
+        page.screenshot(path=str(artifacts / "dashboard-halted.png"))
+        assert dashboard.http.post("/api/match/start").status_code == 200
+        page.wait_for_function("window.__maps.state() === 'running'")
+        assert dashboard.http.post("/api/match/pause").status_code == 200
+        page.wait_for_function("window.__maps.state() === 'paused'")
+        page.wait_for_timeout(200)
+        paused = count(page)
+        band = count(page, top_band(page))
+        assert band["paused"] > band["total"] * 0.5 and band["halted"] == 0
+        assert paused["goto"] < running["goto"] / 3  # the last commands, faded
+        page.screenshot(path=str(artifacts / "dashboard-paused.png"))
+    finally:
+        dashboard.http.post("/api/match/start")
+    page.wait_for_function("window.__maps.state() === 'running'")
+    assert count(page, top_band(page))["paused"] == 0
+    assert errors == []
+
+
+def test_a_lost_stream_dims_the_view_with_the_last_frames_age(
+    dashboard: Dashboard, open_page: Opener, artifacts: Path
+) -> None:
+    cut = {"now": False}
+    routes: list[WebSocketRoute] = []
+
+    def through(ws: WebSocketRoute) -> None:
+        if cut["now"]:
+            ws.close()
+        else:
+            routes.append(ws)
+            ws.connect_to_server()
+
+    page, errors = open_page("about:blank")
+    page.route_web_socket("**/ws/live", through)
+    page.goto(f"{dashboard.url}/?token={TOKEN}")
+    expect(page.get_by_test_id("connection")).to_have_text("live", timeout=20_000)
+    page.wait_for_function("window.__maps && window.__maps.frames > 5", timeout=20_000)
+    page.get_by_test_id("overlay-toggle-kick_to").uncheck()
+    page.wait_for_timeout(300)
+    live = count(page)
+    cut["now"] = True
+    for ws in routes:
+        ws.close()
+    page.wait_for_function("window.__maps.state() === 'disconnected'", timeout=5_000)
+    page.wait_for_timeout(1500)
+    gone = count(page)
+    band = count(page, top_band(page))
+    assert gone["mean"] < live["mean"] * 0.75  # dimmed
+    assert band["disconnected"] > band["total"] * 0.4
+    expect(page.get_by_test_id("loop-rate")).to_contain_text("no frame for", timeout=3_000)
+    page.screenshot(path=str(artifacts / "dashboard-disconnected.png"))
+    cut["now"] = False  # the page reconnects by itself
+    expect(page.get_by_test_id("connection")).to_have_text("live", timeout=10_000)
+    page.wait_for_function("window.__maps.state() !== 'disconnected'", timeout=5_000)
+    # The browser logs the refused reconnects itself; nothing else may fail.
+    assert [e for e in errors if "WebSocket" not in e] == []
