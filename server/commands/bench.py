@@ -1,4 +1,4 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,all}``: the benchmarks under benchmarks/."""
+"""``maps-console bench {plan,vision,stream,sim,radio,dashboard,all}``: benchmarks/."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ BENCHMARKS: dict[str, str] = {
     "stream": "benchmarks.stream",
     "sim": "benchmarks.sim",
     "radio": "benchmarks.radio",
+    "dashboard": "benchmarks.dashboard",
 }
 
 

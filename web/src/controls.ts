@@ -21,7 +21,8 @@ export class MatchControls {
     document.addEventListener("keydown", (event) => {
       const typing = event.target instanceof HTMLInputElement || event.target instanceof HTMLSelectElement;
       if (event.key === "Escape" || (!typing && (event.key === "h" || event.key === "H"))) {
-        event.preventDefault();
+        // Escape keeps its default too: it also closes an open dialog (the help sheet).
+        if (event.key !== "Escape") event.preventDefault();
         void this.halt();
       }
     });

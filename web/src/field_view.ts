@@ -21,6 +21,11 @@ const ROBOT_RADIUS_M = 0.075;
 const BALL_RADIUS_M = 0.0214;
 const TRAIL = 45;
 const CONTOUR_LEVELS = 10;
+const OTHER_LEVELS = 5;
+/** Contour paths by grid (and level count), shared by the main view and the small ones. */
+const CONTOURS = new WeakMap<Grid, Map<number, Path2D>>();
+/** How often the main view's heat map and contours follow new grids (the play is every frame). */
+const LAYERS_HZ = 10;
 /** The top of the heat scale stops at viridis' green, short of the yellow of our robots. */
 export const RAMP_TOP = 0.82;
 
@@ -42,17 +47,27 @@ export function rampColour(t: number): [number, number, number] {
 
 export class FieldPainter {
   readonly canvas: HTMLCanvasElement;
-  private readonly ctx: CanvasRenderingContext2D;
+  private ctx: CanvasRenderingContext2D;
   private readonly cells = document.createElement("canvas");
-  private readonly contourCache = new WeakMap<Grid, [number, number][][][]>();
+  private readonly backdrop: HTMLCanvasElement;
+  private readonly gridIds = new WeakMap<Grid, number>();
+  private nextGridId = 0;
+  private cachedKey = "";
+  private cachedGrids = "";
+  private cachedMs = 0;
   view: View = { scale_px_per_m: 1, origin_x_px: 0, origin_y_px: 0, flip: 1 };
   camera: Camera = WHOLE_FIELD;
   field: FieldSpec;
   trail: [number, number][] = [];
 
-  constructor(canvas: HTMLCanvasElement, field: FieldSpec) {
+  /** ``backdrop``: a canvas under ``canvas`` (the same box) for the pitch and the layers, which
+   * change at most LAYERS_HZ times a second; ``canvas`` then holds only the play, redrawn every
+   * frame over a transparent background, and the browser stacks the two. Without one, the
+   * painter draws everything into ``canvas``. */
+  constructor(canvas: HTMLCanvasElement, field: FieldSpec, backdrop: HTMLCanvasElement | null = null) {
     this.canvas = canvas;
-    const ctx = canvas.getContext("2d");
+    this.backdrop = backdrop ?? canvas;
+    const ctx = canvas.getContext("2d", { alpha: backdrop !== null });
     if (!ctx) throw new Error("this browser has no 2D canvas");
     this.ctx = ctx;
     this.field = field;
@@ -67,9 +82,11 @@ export class FieldPainter {
     const width = Math.round(this.canvas.clientWidth * this.ratio);
     const height = Math.round(this.canvas.clientHeight * this.ratio);
     if (width < 2 || height < 2) return false;
-    if (this.canvas.width !== width || this.canvas.height !== height) {
-      this.canvas.width = width;
-      this.canvas.height = height;
+    for (const canvas of [this.canvas, this.backdrop]) {
+      if (canvas.width !== width || canvas.height !== height) {
+        canvas.width = width;
+        canvas.height = height;
+      }
     }
     this.view = fitView(this.field, width, height, Math.round(14 * this.ratio), this.camera);
     return true;
@@ -83,28 +100,77 @@ export class FieldPainter {
     if (this.trail.length > TRAIL) this.trail.shift();
   }
 
-  /** The main view: pitch, layers, play, the probe's cell, the state's marks. */
+  /** The main view (with a backdrop canvas): the pitch and the layers into the backdrop, at
+   * most LAYERS_HZ times a second (at once when the view or the layers change), and the play
+   * and the probe's cell into the canvas over it. */
   draw(frame: FrameBody | null, layers: Layer[], active: string | null, probe: [number, number] | null, state: FieldState): void {
-    this.clear();
-    const activeLayer = layers.find((l) => l.key === active && l.visible && l.grid) ?? null;
-    if (activeLayer?.grid) this.drawHeat(activeLayer.grid, 0.85);
-    for (const layer of layers) {
-      if (!layer.visible || !layer.grid) continue;
-      const isActive = layer === activeLayer;
-      this.drawContours(layer.grid, isActive ? "rgba(255,255,255,0.55)" : layer.colour, isActive ? 1 : 1.6);
-      if (layer.chosen) this.drawChosen(layer.chosen, isActive ? MARK.chosen : layer.colour);
+    const now = performance.now();
+    const key = this.layersKey(layers, active);
+    if (key !== this.cachedKey || (this.grids(layers) !== this.cachedGrids && now - this.cachedMs >= 1000 / LAYERS_HZ)) {
+      this.drawLayers(layers, active);
+      this.cachedKey = key;
+      this.cachedGrids = this.grids(layers);
+      this.cachedMs = now;
     }
-    this.drawLines();
+    this.ctx.setTransform(1, 0, 0, 1, 0, 0);
+    this.ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
     if (probe) this.drawProbe(probe);
     if (frame) this.drawPlay(frame, state);
   }
 
-  /** A small view of one layer: its heat map, contours and chosen cell, nothing else. */
+  /** Forget the cached pitch and layers (the next draw rebuilds them). */
+  invalidate(): void {
+    this.cachedKey = "";
+  }
+
+  private layersKey(layers: Layer[], active: string | null): string {
+    const v = this.view;
+    const shown = layers.map((l) => `${l.key}${l.visible ? "+" : "-"}${l.colour}`).join(",");
+    return `${this.canvas.width}x${this.canvas.height}|${v.scale_px_per_m}|${v.origin_x_px}|${v.origin_y_px}|${v.flip}|${active}|${shown}`;
+  }
+
+  /** A token that changes whenever any layer's grid or chosen cell is replaced. */
+  private grids(layers: Layer[]): string {
+    return layers.map((l) => (l.grid ? this.gridId(l.grid) : 0)).join(",");
+  }
+
+  private gridId(grid: Grid): number {
+    let id = this.gridIds.get(grid);
+    if (id === undefined) {
+      id = ++this.nextGridId;
+      this.gridIds.set(grid, id);
+    }
+    return id;
+  }
+
+  private drawLayers(layers: Layer[], active: string | null): void {
+    const main = this.ctx;
+    const ctx = this.backdrop.getContext("2d", { alpha: false });
+    if (!ctx) return;
+    this.ctx = ctx; // the helpers below draw into the backdrop
+    try {
+      this.clear();
+      const activeLayer = layers.find((l) => l.key === active && l.visible && l.grid) ?? null;
+      if (activeLayer?.grid) this.drawHeat(activeLayer.grid, 0.85);
+      for (const layer of layers) {
+        if (!layer.visible || !layer.grid) continue;
+        const isActive = layer === activeLayer;
+        // The heat map's own lines at every level; the other layers' at fewer, lighter to draw.
+        this.drawContours(layer.grid, isActive ? "rgba(255,255,255,0.55)" : layer.colour, isActive ? 1 : 1.6, isActive ? CONTOUR_LEVELS : OTHER_LEVELS);
+        if (layer.chosen) this.drawChosen(layer.chosen, isActive ? MARK.chosen : layer.colour);
+      }
+      this.drawLines();
+    } finally {
+      this.ctx = main;
+    }
+  }
+
+  /** A small view of one layer: its heat map and chosen cell, nothing else (it is for glancing;
+   * the contours are on the main view). */
   drawLayer(layer: Layer): void {
     this.clear();
     if (layer.grid) {
       this.drawHeat(layer.grid, 0.9);
-      this.drawContours(layer.grid, "rgba(255,255,255,0.5)", 1);
       if (layer.chosen) this.drawChosen(layer.chosen, MARK.chosen);
     }
     this.drawLines();
@@ -218,37 +284,43 @@ export class FieldPainter {
     ctx.globalAlpha = 1;
   }
 
-  private contourRings(grid: Grid): [number, number][][][] {
-    const cached = this.contourCache.get(grid);
+  /** A grid's contour lines in grid coordinates (cell edges: x in [0, nx] from the home goal
+   * line), as one path per level count, built once per grid for every view that draws it. */
+  private contourPath(grid: Grid, levels: number): Path2D {
+    let byLevels = CONTOURS.get(grid);
+    if (!byLevels) {
+      byLevels = new Map();
+      CONTOURS.set(grid, byLevels);
+    }
+    const cached = byLevels.get(levels);
     if (cached) return cached;
     const span = grid.hi - grid.lo;
-    const levels: number[] = [];
-    for (let i = 1; i < CONTOUR_LEVELS; i++) levels.push(grid.lo + (span * i) / CONTOUR_LEVELS);
-    const polygons = span > 0 ? contours().size([grid.nx, grid.ny]).thresholds(levels)(grid.values) : [];
-    const rings = polygons.map((p) => p.coordinates.flat() as [number, number][][]);
-    this.contourCache.set(grid, rings);
-    return rings;
-  }
-
-  private drawContours(grid: Grid, colour: string, width: number): void {
-    const { ctx, field: f } = this;
-    const cw = f.length_m / grid.nx;
-    const ch = f.width_m / grid.ny;
-    ctx.strokeStyle = colour;
-    ctx.lineWidth = width * this.ratio;
-    ctx.beginPath();
-    for (const level of this.contourRings(grid)) {
-      for (const ring of level) {
-        ring.forEach(([gx, gy], i) => {
-          // Contour coordinates run over cell edges: gx in [0, nx] from the home goal line.
-          const [x, y] = toCanvas(this.view, -f.length_m / 2 + gx * cw, -f.width_m / 2 + gy * ch);
-          if (i === 0) ctx.moveTo(x, y);
-          else ctx.lineTo(x, y);
-        });
-        ctx.closePath();
+    const thresholds: number[] = [];
+    for (let i = 1; i < levels; i++) thresholds.push(grid.lo + (span * i) / levels);
+    const path = new Path2D();
+    const polygons = span > 0 ? contours().size([grid.nx, grid.ny]).thresholds(thresholds)(grid.values) : [];
+    for (const polygon of polygons) {
+      for (const ring of polygon.coordinates.flat() as [number, number][][]) {
+        ring.forEach(([gx, gy], i) => (i === 0 ? path.moveTo(gx, gy) : path.lineTo(gx, gy)));
+        path.closePath();
       }
     }
-    ctx.stroke();
+    byLevels.set(levels, path);
+    return path;
+  }
+
+  private drawContours(grid: Grid, colour: string, width: number, levels: number): void {
+    const { ctx, field: f } = this;
+    const v = this.view;
+    const cw_px = (f.length_m / grid.nx) * v.scale_px_per_m;
+    const ch_px = (f.width_m / grid.ny) * v.scale_px_per_m;
+    // Grid coordinates straight onto the canvas: one transform, not a conversion per point.
+    ctx.save();
+    ctx.setTransform(v.flip * cw_px, 0, 0, -v.flip * ch_px, v.origin_x_px - (v.flip * f.length_m * v.scale_px_per_m) / 2, v.origin_y_px + (v.flip * f.width_m * v.scale_px_per_m) / 2);
+    ctx.strokeStyle = colour;
+    ctx.lineWidth = (width * this.ratio) / Math.sqrt(cw_px * ch_px); // in cells, under the transform
+    ctx.stroke(this.contourPath(grid, levels));
+    ctx.restore();
   }
 
   private drawChosen([iy, ix]: [number, number], colour: string): void {
@@ -404,6 +476,7 @@ export class FieldPainter {
   }
 
   get context(): CanvasRenderingContext2D {
+    // (the main canvas's own context: the backdrop's is only borrowed inside drawLayers)
     return this.ctx;
   }
 }

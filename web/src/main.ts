@@ -141,7 +141,7 @@ function onFrame(body: FrameBody, grids: Map<string, Grid>): void {
 
 function setUp(h: Hello): void {
   const field: FieldSpec = h.field;
-  const view = new FieldPainter($("field") as HTMLCanvasElement, field);
+  const view = new FieldPainter($("field") as HTMLCanvasElement, field, $("field-layers") as HTMLCanvasElement);
   painter = view;
   const layers = new Overlays($("layers"), field);
   overlays = layers;
@@ -193,8 +193,8 @@ function render(now: number): void {
     painter.draw(frame, overlays.layers, overlays.active, probe.cell, state);
     nav?.draw();
     drawState(painter.context, state, frame?.plan?.mode ?? null, painter.ratio);
-    // The small views and the tables follow at 4 Hz: they are for glancing, the main view is live.
-    if (now - lastSmallMs > 250) {
+    // The small views and the tables follow at 2 Hz: they are for glancing, the main view is live.
+    if (now - lastSmallMs > 500) {
       lastSmallMs = now;
       overlays.draw();
       const shown = overlays.activeLayer();
