@@ -12,7 +12,7 @@ from server.console.app import create_app
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
-from server.console.sources import SimRadio, SimSource
+from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import Tick
 from tests.console.servers import TOKEN
 
@@ -54,7 +54,9 @@ def ticks() -> list[Tick]:
     """A second of the simulated match's ticks, with every working field inspected."""
     sim = SimSource()
     clock = ManualClock()
-    loop = MatchLoop(sim, sim.calibration(), SimRadio(sim), clock=clock, publisher=_Wanting())
+    loop = MatchLoop(
+        sim, sim.calibration(), sim_radio(sim), sim=sim, clock=clock, publisher=_Wanting()
+    )
     out = []
     for _ in range(60):
         out.append(loop.tick())

@@ -18,7 +18,7 @@ def last_entry(client: TestClient) -> dict[str, object]:
 def test_changes_are_logged_by_who_made_them(client: TestClient, auth: dict[str, str]) -> None:
     try:
         assert client.put("/api/params", json={"base_ramp_height": 50}, headers=auth).is_success
-        assert last_entry(client)["by"] == "api"
+        assert last_entry(client)["by"] == "api"  # a bare call
         dashboard = {**auth, "X-Maps-Client": "dashboard"}
         assert client.put("/api/params", json={"base_ramp_height": 60}, headers=dashboard)
         assert last_entry(client)["by"] == "dashboard"

@@ -18,7 +18,7 @@ from contextlib import contextmanager
 import uvicorn
 from playwright.sync_api import Page, sync_playwright
 
-from benchmarks.harness import Case
+from server.benchmarks.harness import Case
 from server.console.app import create_app
 from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
