@@ -14,14 +14,19 @@ import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import uvicorn
-from playwright.sync_api import Page, sync_playwright
 
 from server.benchmarks.harness import Case
 from server.console.app import create_app
 from server.console.loop import MatchLoop
 from server.console.settings import ConsoleSettings
+from server.errors import UserError
+
+if TYPE_CHECKING:
+    from playwright.sync_api import Page
 
 CHROMIUM = "/usr/bin/chromium"
 TOKEN = "bench-token-0123"
@@ -72,7 +77,7 @@ def _page_rates(page: Page, seconds: float) -> tuple[float, float, float]:
 
 
 def _six_overlays(page: Page, robots: list[int]) -> None:
-    keys = [
+    keys: list[tuple[str, int | None, str]] = [
         ("attack_goto", robots[0], ""),
         ("attack_goto", robots[1], ""),
         ("defend_goto", robots[0], ""),
@@ -91,6 +96,12 @@ def _six_overlays(page: Page, robots: list[int]) -> None:
 
 
 def cases(quick: bool) -> list[Case]:
+    try:
+        from playwright.sync_api import sync_playwright  # noqa: PLC0415 (a test dependency)
+    except ModuleNotFoundError:
+        raise UserError("bench dashboard needs playwright (pip install playwright)") from None
+    if not Path(CHROMIUM).exists():
+        raise UserError(f"bench dashboard needs Chromium at {CHROMIUM}") from None
     seconds = 3.0 if quick else 8.0
     with _console() as (url, loop), sync_playwright() as p:
         alone_hz = _loop_hz(loop, seconds)

@@ -1,5 +1,5 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,dashboard,all}``: the benchmarks (server/benchmarks/),
-installed with the package so the command works wherever it is installed."""
+"""``maps-console bench {plan,vision,stream,sim,radio,dashboard,all}``: the benchmarks
+(server/benchmarks/), installed with the package so the command works wherever it is installed."""
 
 from __future__ import annotations
 

@@ -12,6 +12,7 @@ from playwright.sync_api import Page, expect
 
 from tests.console.servers import TOKEN
 from tests.web.conftest import Dashboard, Opener
+from tests.web.pixels import count
 
 
 def wait_live(page: Page) -> None:
@@ -27,27 +28,6 @@ def test_page_loads_and_draws(dashboard: Dashboard, open_page: Opener, artifacts
     assert errors == []
 
 
-def canvas_pixels(page: Page, testid: str) -> dict[str, int]:
-    """Counts of field-green, robot-yellow, opponent-blue and ball-orange pixels on a canvas."""
-    result: dict[str, int] = page.evaluate(
-        """(testid) => {
-            const c = document.querySelector(`[data-testid="${testid}"]`);
-            const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-            const n = {green: 0, yellow: 0, blue: 0, orange: 0, total: d.length / 4};
-            for (let i = 0; i < d.length; i += 4) {
-                const [r, g, b] = [d[i], d[i + 1], d[i + 2]];
-                if (r < 60 && g > 90 && g < 130 && b < 70) n.green++;
-                if (r > 230 && g > 190 && g < 220 && b < 30) n.yellow++;
-                if (r < 60 && g > 100 && g < 125 && b > 210) n.blue++;
-                if (r > 240 && g > 100 && g < 140 && b < 20) n.orange++;
-            }
-            return n;
-        }""",
-        testid,
-    )
-    return result
-
-
 def test_field_canvas_draws_field_and_robots_and_moves(
     dashboard: Dashboard, open_page: Opener
 ) -> None:
@@ -56,7 +36,7 @@ def test_field_canvas_draws_field_and_robots_and_moves(
     # With every overlay hidden, the pitch itself shows: green carpet, 5 yellow and 5 blue robots.
     page.get_by_test_id("overlay-toggle-kick_to").uncheck()
     page.wait_for_timeout(300)
-    counts = canvas_pixels(page, "field-canvas")
+    counts = count(page)
     robot_px = counts["total"] * 0.0015  # a robot covers ~0.5 % of the canvas; 5 of each team
     assert counts["green"] > counts["total"] * 0.3
     assert counts["yellow"] > 5 * robot_px
@@ -84,7 +64,7 @@ def test_overlay_draws_and_probe_matches_the_server(
     expect(page.get_by_test_id(f"overlay-{key}")).to_be_visible()
     page.get_by_test_id(f"overlay-active-{key}").check()  # the operator picks the heat map
     expect(page.get_by_test_id(f"overlay-range-{key}")).not_to_have_text("", timeout=10_000)
-    before = canvas_pixels(page, "field-canvas")
+    before = count(page)
     assert before["green"] < before["total"] * 0.2  # the heat map covers the carpet
     try:
         assert dashboard.http.post("/api/match/pause").status_code == 200

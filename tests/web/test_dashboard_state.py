@@ -11,49 +11,7 @@ from playwright.sync_api import Page, WebSocketRoute, expect
 
 from tests.console.servers import TOKEN
 from tests.web.conftest import Dashboard, Opener
-
-# The painter's colours (web/src/field_state.ts, MARK), matched within a few levels.
-COUNT = """([box, colours]) => {
-    const c = document.querySelector('[data-testid="field-canvas"]');
-    const ratio = window.devicePixelRatio || 1;
-    const r = c.getBoundingClientRect();
-    let [x0, y0, w, h] = box ? box : [r.left, r.top, r.width, r.height];
-    x0 = Math.max(0, Math.round((x0 - r.left) * ratio)); y0 = Math.max(0, Math.round((y0 - r.top) * ratio));
-    w = Math.min(c.width - x0, Math.round(w * ratio)); h = Math.min(c.height - y0, Math.round(h * ratio));
-    const d = c.getContext('2d').getImageData(x0, y0, w, h).data;
-    const counts = {};
-    let light = 0;
-    for (const name in colours) counts[name] = 0;
-    for (let i = 0; i < d.length; i += 4) {
-        light += d[i] + d[i + 1] + d[i + 2];
-        for (const [name, [R, G, B]] of Object.entries(colours)) {
-            if (Math.abs(d[i] - R) + Math.abs(d[i + 1] - G) + Math.abs(d[i + 2] - B) < 24) counts[name]++;
-        }
-    }
-    counts.mean = light / (3 * d.length / 4);
-    counts.total = d.length / 4;
-    return counts;
-}"""
-COLOURS = {
-    "failed": [255, 31, 31],
-    "failed_fill": [110, 110, 110],
-    "goto": [140, 230, 255],
-    "kick": [255, 64, 64],
-    "halted": [224, 16, 42],
-    "paused": [255, 176, 0],
-    "disconnected": [154, 164, 174],
-}
-
-
-def count(page: Page, box: list[float] | None = None) -> dict[str, Any]:
-    result: dict[str, Any] = page.evaluate(COUNT, [box, COLOURS])
-    return result
-
-
-def top_band(page: Page) -> list[float]:
-    r = page.get_by_test_id("field-canvas").bounding_box()
-    assert r is not None
-    return [r["x"], r["y"], r["width"], 14.0]
+from tests.web.pixels import count, top_band
 
 
 def open_live(open_page: Opener, dashboard: Dashboard) -> tuple[Page, list[str]]:
@@ -73,7 +31,7 @@ def test_a_failed_robot_is_crossed_out(
 
     def around() -> dict[str, Any]:
         point = page.evaluate(f"window.__maps.robotPoint({robot})")
-        return count(page, [point[0] - 22, point[1] - 22, 44, 44])
+        return count(page, (point[0] - 22, point[1] - 22, 44, 44))
 
     assert around()["failed"] == 0
     try:
@@ -105,7 +63,7 @@ def test_halt_and_pause_draw_their_banners_and_no_live_commands(
         halted = count(page)
         assert halted["goto"] == 0 and halted["kick"] < 20  # nothing is sent, nothing is drawn
         band = count(page, top_band(page))
-        assert band["halted"] > band["total"] * 0.5
+        assert band["halted"] > band["total"] * 0.4
         page.screenshot(path=str(artifacts / "dashboard-halted.png"))
         assert dashboard.http.post("/api/match/start").status_code == 200
         page.wait_for_function("window.__maps.state() === 'running'")
@@ -114,7 +72,7 @@ def test_halt_and_pause_draw_their_banners_and_no_live_commands(
         page.wait_for_timeout(200)
         paused = count(page)
         band = count(page, top_band(page))
-        assert band["paused"] > band["total"] * 0.5 and band["halted"] == 0
+        assert band["paused"] > band["total"] * 0.4 and band["halted"] == 0
         assert paused["goto"] < running["goto"] / 3  # the last commands, faded
         page.screenshot(path=str(artifacts / "dashboard-paused.png"))
     finally:

@@ -83,7 +83,7 @@ export function drawState(ctx: CanvasRenderingContext2D, state: FieldState, mode
     ctx.textAlign = "left";
     ctx.fillStyle = "rgba(0,0,0,0.6)";
     ctx.fillRect(6 * ratio, 4 * ratio, ctx.measureText(text).width + 14 * ratio, size * 1.6);
-    ctx.fillStyle = mode === "attack" ? "#ff9d00" : "#35b0ff";
+    ctx.fillStyle = mode === "attack" ? "#ff7f50" : "#35b0ff"; // not the paused amber
     ctx.fillText(text, 13 * ratio, 4 * ratio + size * 0.8);
     return;
   }

@@ -71,7 +71,16 @@ export class FieldPainter {
     if (!ctx) throw new Error("this browser has no 2D canvas");
     this.ctx = ctx;
     this.field = field;
+    // The box's size from a ResizeObserver: reading clientWidth every frame would force a
+    // layout of the whole page whenever any text on it changed.
+    new ResizeObserver((entries) => {
+      const box = entries[entries.length - 1]?.contentRect;
+      if (box) this.box = [box.width, box.height];
+    }).observe(canvas);
+    this.box = [canvas.clientWidth, canvas.clientHeight];
   }
+
+  private box: [number, number];
 
   get ratio(): number {
     return window.devicePixelRatio || 1;
@@ -79,8 +88,8 @@ export class FieldPainter {
 
   /** Match the canvas to its box (and the screen's pixel ratio); false when it is not shown. */
   resize(): boolean {
-    const width = Math.round(this.canvas.clientWidth * this.ratio);
-    const height = Math.round(this.canvas.clientHeight * this.ratio);
+    const width = Math.round(this.box[0] * this.ratio);
+    const height = Math.round(this.box[1] * this.ratio);
     if (width < 2 || height < 2) return false;
     for (const canvas of [this.canvas, this.backdrop]) {
       if (canvas.width !== width || canvas.height !== height) {

@@ -21,8 +21,11 @@ export function setText(id: string, text: string): void {
 }
 
 export function showRunState(state: string): void {
-  setText("run-state", state);
-  $("run-state").dataset["state"] = state;
+  const node = $("run-state");
+  // Every frame calls this: touch the page only on a change (a write costs a style pass).
+  if (node.dataset["state"] === state) return;
+  node.textContent = state;
+  node.dataset["state"] = state;
 }
 
 export function showHealth(frame: FrameBody, rates: Rates, lastFrameMs: number, controls: MatchControls, live: boolean): void {
