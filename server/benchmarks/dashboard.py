@@ -8,58 +8,36 @@ figure is the draw interval (1 / draws per second) so that lower is better, as f
 
 from __future__ import annotations
 
-import socket
 import statistics
+import subprocess
+import sys
 import threading
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import uvicorn
-
 from server.benchmarks.harness import Case
-from server.console.app import create_app
-from server.console.loop import MatchLoop
-from server.console.settings import ConsoleSettings
+from server.benchmarks.live import TOKEN, live_console, loop_hz
 from server.errors import UserError
 
 if TYPE_CHECKING:
     from playwright.sync_api import Page
 
 CHROMIUM = "/usr/bin/chromium"
-TOKEN = "bench-token-0123"
 VIEWPORT = {"width": 1600, "height": 1000}
 TARGET_FPS = 55.0
 LOOP_DROP = 0.02
-
-
-@contextmanager
-def _console() -> Iterator[tuple[str, MatchLoop]]:
-    """A real console (simulator, no recording, no 3D view) on an ephemeral port, in a thread."""
-    app = create_app(ConsoleSettings(token=TOKEN, record=None, viser_port=-1))
-    sock = socket.socket()
-    sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
-    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]})
-    thread.start()
-    try:
-        while not server.started:
-            time.sleep(0.02)
-        time.sleep(1.0)  # warm up: JIT, first frames
-        yield f"http://127.0.0.1:{port}", app.state.console.loop
-    finally:
-        server.should_exit = True
-        thread.join(10)
-        sock.close()
-
-
-def _loop_hz(loop: MatchLoop, seconds: float) -> float:
-    start_seq, start = loop.seq, time.monotonic()
-    time.sleep(seconds)
-    return float((loop.seq - start_seq) / (time.monotonic() - start))
+_SUBSCRIBER = """
+import asyncio, json, sys, time
+import websockets
+async def main(url, keys, seconds):
+    async with websockets.connect(url) as ws:
+        await ws.send(json.dumps({"type": "subscribe", "fields": keys}))
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            await ws.recv()
+asyncio.run(main(sys.argv[1], sys.argv[2].split(","), float(sys.argv[3])))
+"""
 
 
 def _page_rates(page: Page, seconds: float) -> tuple[float, float, float]:
@@ -103,8 +81,9 @@ def cases(quick: bool) -> list[Case]:
     if not Path(CHROMIUM).exists():
         raise UserError(f"bench dashboard needs Chromium at {CHROMIUM}") from None
     seconds = 3.0 if quick else 8.0
-    with _console() as (url, loop), sync_playwright() as p:
-        alone_hz = _loop_hz(loop, seconds)
+    with live_console() as (port, loop), sync_playwright() as p:
+        url = f"http://127.0.0.1:{port}"
+        alone_hz = loop_hz(loop, seconds)
         browser = p.chromium.launch(
             executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"], headless=True
         )
@@ -121,7 +100,7 @@ def cases(quick: bool) -> list[Case]:
             with_page: dict[str, float] = {}
 
             def watch_loop() -> None:
-                with_page["hz"] = _loop_hz(loop, seconds)
+                with_page["hz"] = loop_hz(loop, seconds)
 
             watcher = threading.Thread(target=watch_loop)
             watcher.start()
@@ -129,6 +108,23 @@ def cases(quick: bool) -> list[Case]:
             watcher.join()
         finally:
             browser.close()
+        # The same six fields to a client that only reads (in its own process, as a browser):
+        # what the loop pays for the stream's fields, without any page.
+        a, b = robots[0], robots[1]
+        keys = f"attack_goto/{a},attack_goto/{b},defend_goto/{a},attack_goto/{a}:clear path to ball"
+        reader = subprocess.Popen(
+            [
+                sys.executable,
+                "-c",
+                _SUBSCRIBER,
+                f"ws://127.0.0.1:{port}/ws/live",
+                keys + ",action_selection,kick_to",
+                str(seconds + 2),
+            ]
+        )
+        time.sleep(1.0)
+        reader_hz = loop_hz(loop, seconds)
+        reader.wait(30)
     open_hz = with_page["hz"]
     return [
         Case(
@@ -152,6 +148,10 @@ def cases(quick: bool) -> list[Case]:
             "loop period with no page",
             1e6 / alone_hz if alone_hz else float("inf"),
             target_us=round(1e6 / alone_hz * (1 + LOOP_DROP), 1) if alone_hz else None,
-            extra={"rate_hz_page_open": round(open_hz, 2), "rate_hz_alone": round(alone_hz, 2)},
+            extra={
+                "rate_hz_page_open": round(open_hz, 2),
+                "rate_hz_alone": round(alone_hz, 2),
+                "rate_hz_six_fields_to_a_reader_without_page": round(reader_hz, 2),
+            },
         ),
     ]

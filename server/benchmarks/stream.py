@@ -8,21 +8,17 @@ snapshot dicts and the grid as a list), and the loop's own rate with no clients.
 from __future__ import annotations
 
 import json
-import socket
 import statistics
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
-import uvicorn
 
 from server.benchmarks.harness import Case, median_us
-from server.console.app import create_app
+from server.benchmarks.live import live_console, loop_hz
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
-from server.console.settings import ConsoleSettings
 from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import Tick
 from server.console.wire import encode_tick
@@ -99,18 +95,7 @@ def _frame_to_radio_p99_us(
 
 def _loop_rate(seconds: float, clients: int) -> float:
     """The live loop's rate (Hz) on a real server while ``clients`` viewers read the stream."""
-    # No viser view: it would print its banner into the JSON on stdout.
-    app = create_app(ConsoleSettings(token="bench-token-0123", record=None, viser_port=-1))
-    sock = socket.socket()
-    sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
-    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]})
-    thread.start()
-    try:
-        while not server.started:
-            time.sleep(0.02)
-        time.sleep(1.0)  # warm up: JIT, first frames
+    with live_console() as (port, loop):
         viewers = None
         if clients:
             url = f"ws://127.0.0.1:{port}/ws/live"
@@ -119,17 +104,10 @@ def _loop_rate(seconds: float, clients: int) -> float:
                 [sys.executable, "-c", _CLIENTS_SCRIPT, url, str(clients), str(seconds + 2)]
             )
             time.sleep(1.0)
-        loop: MatchLoop = app.state.console.loop
-        start_seq, start = loop.seq, time.monotonic()
-        time.sleep(seconds)
-        rate = float((loop.seq - start_seq) / (time.monotonic() - start))
+        rate = loop_hz(loop, seconds)
         if viewers is not None:
             viewers.wait(30)
         return rate
-    finally:
-        server.should_exit = True
-        thread.join(10)
-        sock.close()
 
 
 def cases(quick: bool) -> list[Case]:

@@ -28,7 +28,7 @@ def test_changes_are_logged_by_who_made_them(client: TestClient, auth: dict[str,
             "/api/params", json={"base_ramp_height": 70}, headers={**auth, "X-Maps-Client": "me"}
         )
         assert bad.status_code == 422
-        assert "x-maps-client" in bad.json()["message"]
+        assert "X-Maps-Client" in bad.json()["detail"]
         assert last_entry(client)["by"] == "dashboard reset"  # nothing applied
     finally:
         client.post("/api/params/reset", headers=auth)

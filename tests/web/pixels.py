@@ -22,6 +22,7 @@ COLOURS: dict[str, tuple[int, int, int]] = {
     "kick": (255, 64, 64),
     "halted": (224, 16, 42),
     "paused": (255, 176, 0),
+    "resetting": (0, 200, 255),
     "disconnected": (154, 164, 174),
 }
 TOLERANCE = 24

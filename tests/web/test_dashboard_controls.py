@@ -151,3 +151,21 @@ def test_swagger_ui_works_with_nothing_but_the_console(
     expect(page.locator(".opblock-summary-path").first).to_be_visible()
     assert elsewhere == []
     assert errors == []
+
+
+def test_a_layer_with_no_data_for_its_robot_says_so(dashboard: Dashboard, open_page: Opener) -> None:
+    page, errors = open_live(open_page, dashboard)
+    home = dashboard.http.get("/api/state").json()["world"]["home"]
+    goalie = next(r["id"] for r in home if r["role"] == "goalie")
+    key = f"defend_goto/{goalie}"  # the goalie has no defend field: it guards the goal
+    page.get_by_test_id("overlay-kind").select_option("defend_goto")
+    page.get_by_test_id("overlay-robot").select_option(str(goalie))
+    page.get_by_test_id("overlay-add").click()
+    page.get_by_test_id(f"overlay-active-{key}").check()
+    expect(page.get_by_test_id("colour-bar-name")).to_have_text(key)
+    expect(page.get_by_test_id("no-data")).to_be_visible(timeout=5_000)
+    expect(page.get_by_test_id("no-data")).to_contain_text("no data for this robot")
+    expect(page.get_by_test_id(f"overlay-range-{key}")).to_have_text("no data for this robot")
+    page.get_by_test_id("overlay-active-kick_to").check()
+    expect(page.get_by_test_id("no-data")).to_be_hidden()
+    assert errors == []

@@ -82,6 +82,32 @@ def test_halt_and_pause_draw_their_banners_and_no_live_commands(
     assert errors == []
 
 
+def test_a_reset_while_paused_draws_no_old_robots_and_health_stays_calm(
+    dashboard: Dashboard, open_page: Opener, artifacts: Path
+) -> None:
+    page, errors = open_live(open_page, dashboard)
+    assert count(page)["yellow"] > 200  # our robots are drawn
+    try:
+        assert dashboard.http.post("/api/match/pause").status_code == 200
+        page.wait_for_function("window.__maps.state() === 'paused'")
+        assert dashboard.http.post("/api/match/reset").status_code == 200
+        page.wait_for_function("window.__maps.state() === 'resetting'", timeout=5_000)
+        page.wait_for_timeout(1500)  # vision stays stale while the simulator is paused
+        expect(page.get_by_test_id("vision-status")).to_have_attribute("data-ok", "true")
+        shown = count(page)
+        assert shown["yellow"] < 30 and shown["blue"] < 30  # not the match before the reset
+        band = count(page, top_band(page))
+        assert band["resetting"] > band["total"] * 0.4
+        page.screenshot(path=str(artifacts / "dashboard-reset-while-paused.png"))
+        assert dashboard.http.post("/api/match/start").status_code == 200
+        page.wait_for_function("window.__maps.state() === 'running'", timeout=10_000)
+        page.wait_for_timeout(300)
+        assert count(page)["yellow"] > 200
+    finally:
+        dashboard.http.post("/api/match/start")
+    assert errors == []
+
+
 def test_a_lost_stream_dims_the_view_with_the_last_frames_age(
     dashboard: Dashboard, open_page: Opener, artifacts: Path
 ) -> None:

@@ -66,7 +66,7 @@ function planHealth(robot: unknown): string | null {
 const BANNER: Record<Exclude<FieldStateKind, "running">, [string, string]> = {
   halted: [MARK.halted, "HALTED: nothing is sent to the robots (Start resumes)"],
   paused: [MARK.paused, "PAUSED: the simulator is frozen"],
-  resetting: [MARK.resetting, "RESETTING: waiting for vision to see the new kick-off"],
+  resetting: [MARK.resetting, "RESETTING: waiting for vision to see the new kick-off (paused: Start shows it)"],
   disconnected: [MARK.disconnected, "DISCONNECTED"],
 };
 

@@ -357,6 +357,8 @@ export class FieldPainter {
     const ratio = this.ratio;
     const world = frame.world;
     const plan = frame.plan;
+    // Resetting, the last positions seen are of the match before the reset: none is drawn.
+    if (state.kind === "resetting") return;
     const poses = new Map(world.home.map((r) => [r[0], r]));
     // Halted: nothing is sent, so no command is drawn. Paused: the last commands, faded.
     if (plan && state.kind !== "halted" && state.kind !== "disconnected") {

@@ -22,7 +22,7 @@ const ENTRIES: [Swatch, string, string][] = [
   ["ring", MARK.unhealthy, "unhealthy robot (suspect, locked, kick ineffective)"],
   ["band", MARK.halted, "HALTED: no commands drawn, none sent"],
   ["band", MARK.paused, "PAUSED: last commands faded"],
-  ["band", MARK.resetting, "RESETTING: waiting for vision"],
+  ["band", MARK.resetting, "RESETTING: waiting for vision (the old match's robots not drawn)"],
   ["veil", MARK.disconnected, "DISCONNECTED: dimmed, with the last frame's age"],
 ];
 

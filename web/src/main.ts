@@ -98,10 +98,12 @@ function setConnection(text: string, state: ConnectionState): void {
   dirty = true;
 }
 
-/** A reset shows as resetting until vision sees the new kick-off (or 5 s pass). */
+/** A reset shows as resetting until vision sees the new kick-off (or 5 s pass, unless paused). */
 function resetting(now: number): boolean {
   if (resettingSinceMs === null) return false;
-  if (now - resettingSinceMs > 5000 || (frame && !frame.vision.stale && now - resettingSinceMs > 300)) resettingSinceMs = null;
+  // Paused, the simulator renders no new frame, so vision stays stale until Start: keep saying so.
+  const waiting = frame !== null && frame.state === "paused" && frame.vision.stale;
+  if ((now - resettingSinceMs > 5000 && !waiting) || (frame && !frame.vision.stale && now - resettingSinceMs > 300)) resettingSinceMs = null;
   return resettingSinceMs !== null;
 }
 
@@ -198,7 +200,7 @@ function render(now: number): void {
       lastSmallMs = now;
       overlays.draw();
       const shown = overlays.activeLayer();
-      showColourBar(shown?.visible ? shown : null, frame === null);
+      showColourBar(shown?.visible ? shown : null, frame === null || (shown !== null && shown.grid === null && !overlays.late(shown.key)));
       if (frame) robots.show(frame);
     }
     drawTotal += performance.now() - t0;

@@ -14,7 +14,11 @@ interface Entry {
   layer: Layer;
   item: HTMLElement;
   painter: FieldPainter;
+  added_ms: number;
 }
+
+/** How long a new layer may wait for its first grid before it is reported as empty. */
+const FIRST_GRID_MS = 1500;
 
 export class Overlays {
   readonly layers: Layer[] = [];
@@ -64,7 +68,7 @@ export class Overlays {
     this.list.append(item);
     const painter = new FieldPainter(canvas, this.field);
     this.layers.push(layer);
-    this.entries.set(key, { layer, item, painter });
+    this.entries.set(key, { layer, item, painter, added_ms: performance.now() });
     // A new layer draws its contours; the heat map stays the operator's choice (the first layer
     // becomes it only when there is none).
     if (this.active === null) this.setActive(key);
@@ -98,6 +102,12 @@ export class Overlays {
     return key;
   }
 
+  /** True once a layer has waited long enough for its first grid to call it empty. */
+  late(key: string): boolean {
+    const entry = this.entries.get(key);
+    return entry !== undefined && performance.now() - entry.added_ms > FIRST_GRID_MS;
+  }
+
   activeLayer(): Layer | null {
     return this.layers.find((l) => l.key === this.active) ?? null;
   }
@@ -116,7 +126,8 @@ export class Overlays {
       const { layer, painter } = entry;
       const range = entry.item.querySelector<HTMLElement>(".layer-range");
       const grid = layer.grid;
-      const text = grid === null ? "" : grid.hi > grid.lo ? `${grid.lo.toFixed(1)} … ${grid.hi.toFixed(1)}` : "no data for this robot";
+      const late = performance.now() - entry.added_ms > FIRST_GRID_MS;
+      const text = grid === null ? (late ? "no data for this robot" : "") : grid.hi > grid.lo ? `${grid.lo.toFixed(1)} … ${grid.hi.toFixed(1)}` : "no data for this robot";
       if (range && range.textContent !== text) range.textContent = text;
       if (painter.resize()) painter.drawLayer(layer);
     }

@@ -6,7 +6,7 @@ import asyncio
 from collections.abc import Callable
 from typing import Annotated, Any, Literal, TypeVar
 
-from fastapi import Depends, Header, HTTPException, Request, status
+from fastapi import Depends, HTTPException, Request, status
 
 from server.console.runtime import Console
 from server.console.security import require_token
@@ -26,17 +26,24 @@ ConsoleDep = Annotated[Console, Depends(get_console)]
 Authorised = [Depends(require_token)]
 
 ClientName = Literal["api", "dashboard"]
+CLIENT_HEADER = "X-Maps-Client"
+_CLIENTS: dict[str, ClientName] = {"api": "api", "dashboard": "dashboard"}
 
 
-def client_name(
-    x_maps_client: Annotated[
-        ClientName,
-        Header(description="who makes the change, for the change log (default `api`)"),
-    ] = "api",
-) -> ClientName:
-    """Who a change is by, as the change log records it: the dashboard says so in a header;
-    a bare API call is ``api``. Any other value is a 422 naming the header."""
-    return x_maps_client
+def client_name(request: Request) -> ClientName:
+    """Who a change is by, as the change log records it: the dashboard says so in the
+    ``X-Maps-Client`` header; a bare API call is ``api``. Any other value is a 422 naming the
+    header. (Read from the request, not declared: the header is not an input of the route.)"""
+    given = request.headers.get(CLIENT_HEADER)
+    if given is None:
+        return "api"
+    client = _CLIENTS.get(given.strip().lower())
+    if client is None:
+        raise HTTPException(
+            status.HTTP_422_UNPROCESSABLE_CONTENT,
+            f"{CLIENT_HEADER}: {given[:40]!r} is not a client (api or dashboard)",
+        )
+    return client
 
 
 Client = Annotated[ClientName, Depends(client_name)]
