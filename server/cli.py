@@ -14,11 +14,13 @@ from typing import NoReturn, Protocol, cast
 
 from server import __version__
 from server.errors import UserError
+from server.textfile import clipped
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
-# (name, one-line help); the module server.commands.<name> implements it.
+# (name, one-line help); the module server.commands.<name> implements it (``ssl_log`` is typed
+# ``ssl-log``).
 COMMANDS: tuple[tuple[str, str], ...] = (
     ("plan", "one planning step on a world snapshot; prints the plan as JSON"),
     ("bench", "the benchmarks: each case's median beside its baseline"),
@@ -27,6 +29,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("vision", "the vision pipeline on recorded frames; prints detections per frame"),
     ("serve", "the live console: match loop, API and dashboard (default: the simulator)"),
     ("recordings", "the match recordings on disk: list, info, recover"),
+    ("ssl_log", "SSL log files: info, export a recording, play one over UDP"),
 )
 
 
@@ -42,24 +45,37 @@ class _Parser(argparse.ArgumentParser):
         raise UserError(f"{self.prog}: {message}")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line; with ``only``, the other subcommands' modules are not imported
+    (each pulls in its own stack: the simulator, the web server), so a one-shot ``plan`` starts
+    quickly."""
     parser = _Parser(prog="maps-console", description="MAPS Console: small-size robot soccer.")
     parser.add_argument("--version", action="version", version=f"maps-console {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name, help_text in COMMANDS:
+        sub = subparsers.add_parser(name.replace("_", "-"), help=help_text, description=help_text)
+        if only is not None and name != only:
+            continue
         module = cast(_Command, importlib.import_module(f"server.commands.{name}"))
-        sub = subparsers.add_parser(name, help=help_text, description=help_text)
         module.add_arguments(sub)
         sub.set_defaults(_run=module.run)
     return parser
 
 
+def _chosen(argv: Sequence[str]) -> str | None:
+    names = {name for name, _ in COMMANDS}
+    first = next((arg for arg in argv if not arg.startswith("-")), None)
+    name = None if first is None else first.replace("-", "_")
+    return name if name in names else None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else list(argv)
+        args = build_parser(_chosen(argv)).parse_args(argv)
         return int(args._run(args))
     except UserError as error:
-        print(f"maps-console: error: {error}", file=sys.stderr)
+        print(f"maps-console: error: {clipped(str(error))}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("maps-console: interrupted", file=sys.stderr)

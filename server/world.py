@@ -38,6 +38,20 @@ class Mode(StrEnum):
     DEFEND = "defend"
 
 
+class RobotHealth(StrEnum):
+    """A robot's health as the planner's monitor judges it (``server.maps.health``)."""
+
+    OK = "ok"
+    SUSPECT = "suspect"
+    """No progress towards its target for a while; penalised as kicker."""
+    LOCKED = "locked"
+    """No progress while in contact with another robot or a wall (it usually passes)."""
+    FAILED = "failed"
+    """No progress while free, or unseen past a limit: it leaves every field."""
+    KICK_INEFFECTIVE = "kick_ineffective"
+    """A kicker that has not closed on the ball for a while."""
+
+
 def _check_finite(owner: str, **values: float) -> None:
     for name, value in values.items():
         if isinstance(value, bool) or not isinstance(value, int | float):
@@ -98,6 +112,10 @@ class Opponent:
         _check_finite("opponent", x=self.x_m, y=self.y_m, vx=self.vx_mps, vy=self.vy_mps)
 
 
+MAX_PER_SIDE = 255
+"""Home robots, and opponents, a world may hold: a radio frame carries at most 255 of each."""
+
+
 @dataclass(frozen=True, slots=True)
 class WorldState:
     """Everything the planner knows at one instant."""
@@ -109,6 +127,8 @@ class WorldState:
     t_ns: int = 0
 
     def __post_init__(self) -> None:
+        if len(self.home) > MAX_PER_SIDE or len(self.opponents) > MAX_PER_SIDE:
+            raise ValueError(f"a world holds at most {MAX_PER_SIDE} robots and opponents")
         ids = [robot.id for robot in self.home]
         if len(set(ids)) != len(ids):
             raise ValueError(f"home robot ids must be unique, got {ids}")
@@ -131,6 +151,7 @@ class RobotPlan(NamedTuple):
     command: Command
     target_x_m: float
     target_y_m: float
+    health: RobotHealth = RobotHealth.OK
 
 
 class Plan(NamedTuple):

@@ -3,13 +3,18 @@
 Everything is checked and opened before the server starts, so bad input ends with one clear
 line; the dashboard link with the token is printed once the port is bound. SIGTERM halts the
 robots at once (before uvicorn's graceful shutdown), closes the stream's clients with 1012 and
-finishes the recording.
+finishes the recording; then the process ends without the interpreter's teardown, so the
+"stopped in" figure it prints is the whole shutdown.
 """
 
 from __future__ import annotations
 
 import argparse
+import asyncio
+import contextlib
 import errno
+import logging
+import os
 import signal
 import socket
 import sys
@@ -17,6 +22,7 @@ import threading
 import time
 from pathlib import Path
 from types import FrameType
+from typing import NoReturn
 
 import uvicorn
 
@@ -27,6 +33,7 @@ from server.errors import UserError
 from server.sim.opponents import LAYOUTS
 
 SEND_BUFFER_BYTES = 32 * 1024
+WS_MAX_MESSAGE_BYTES = 64 * 1024
 GRACEFUL_S = 0.25
 """How long open connections get to close at shutdown (a client that never reads is cut)."""
 
@@ -35,9 +42,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default=None, help="address to bind (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=None, help="port (default 8000; 0: any)")
     parser.add_argument(
-        "--source", default=None, help="sim (default), camera:N, video:PATH or frames:DIR"
+        "--source",
+        default=None,
+        help="sim (default), camera:N, video:PATH, frames:DIR or ssl:[GROUP:]PORT (league vision)",
     )
-    parser.add_argument("--radio", default=None, help="sim (default) or a serial device / URL")
+    parser.add_argument(
+        "--radio",
+        default=None,
+        help="sim (default), a serial device / URL, or sslsim:HOST:PORT (a league simulator)",
+    )
     parser.add_argument("--baud", type=int, default=None, help="serial baud rate (115200)")
     record = parser.add_mutually_exclusive_group()
     record.add_argument("--record", default=None, metavar="DIR", help="recordings folder")
@@ -60,6 +73,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="folder the calibration page saves to (calibrations)",
     )
     parser.add_argument(
+        "--team", default=None, choices=("yellow", "blue"), help="our colour (league; yellow)"
+    )
+    parser.add_argument(
+        "--referee", default=None, metavar="[GROUP:]PORT", help="the game controller (league)"
+    )
+    parser.add_argument(
+        "--ssl-out", default=None, metavar="[GROUP:]PORT", help="send our vision as league packets"
+    )
+    parser.add_argument(
+        "--ssl-interface",
+        default=None,
+        metavar="IP",
+        help="the interface league multicast is joined on and sent from (default: any)",
+    )
+    parser.add_argument(
         "--viser-port",
         type=int,
         default=None,
@@ -69,12 +97,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 class _Server(uvicorn.Server):
-    """uvicorn's server, halting the robots the moment a stop signal arrives."""
+    """uvicorn's server, halting the robots the moment a stop signal arrives, and starting its
+    shutdown at once (uvicorn itself looks for a stop request every 100 ms)."""
 
     def __init__(self, config: uvicorn.Config, console: Console) -> None:
         super().__init__(config)
         self.console = console
         self.exit_ns: int | None = None
+        self._wake: asyncio.Event | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
 
     def handle_exit(self, sig: int, frame: FrameType | None) -> None:
         if self.exit_ns is None:
@@ -84,6 +115,16 @@ class _Server(uvicorn.Server):
                 target=self.console.loop.halt_now, args=("shutdown",), daemon=True
             ).start()
         super().handle_exit(sig, frame)
+        if self._loop is not None and self._wake is not None:
+            self._loop.call_soon_threadsafe(self._wake.set)
+
+    async def main_loop(self) -> None:
+        self._loop, self._wake = asyncio.get_running_loop(), asyncio.Event()
+        counter = 0
+        while not await self.on_tick(counter):  # on_tick keeps uvicorn's own housekeeping
+            counter = (counter + 1) % 864_000
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(self._wake.wait(), 0.1)
 
 
 def _bind(settings: ConsoleSettings) -> socket.socket:
@@ -133,6 +174,10 @@ def run(args: argparse.Namespace) -> int:
         presets=None if args.presets is None else Path(args.presets),
         calibrations=None if args.calibrations is None else Path(args.calibrations),
         viser_port=args.viser_port,
+        team=args.team,
+        referee=args.referee,
+        ssl_out=args.ssl_out,
+        ssl_interface=args.ssl_interface,
     )
     if args.no_record:
         settings = settings.model_copy(update={"record": None})
@@ -156,6 +201,8 @@ def run(args: argparse.Namespace) -> int:
         # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
         timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
         lifespan="on",
+        # A client's messages are small subscriptions; a bigger one closes its socket (1009).
+        ws_max_size=WS_MAX_MESSAGE_BYTES,
     )
     server = _Server(config, console)
     port = sock.getsockname()[1]
@@ -172,7 +219,21 @@ def run(args: argparse.Namespace) -> int:
         signal.signal(signal.SIGTERM, previous)
         sock.close()
         console.close()  # idempotent: the lifespan normally did it already
-    if server.exit_ns is not None:
+    if server.exit_ns is not None:  # stopped by a signal: the whole teardown is in the figure
         took_ms = (time.monotonic_ns() - server.exit_ns) / 1e6
         print(f"maps-console: stopped in {took_ms:.0f} ms (robots halted)", file=sys.stderr)
+        _end_process()
     return 0
+
+
+def _end_process() -> NoReturn:
+    """End a process stopped by a signal without the interpreter's own teardown.
+
+    Everything is done by now: the robots are halted, the clients closed, the recording finished
+    and its file closed. What is left is freeing numba's compiled kernels, OpenCV and viser,
+    which takes over a second on a busy machine (docs/reliability.md): nothing a user needs.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    logging.shutdown()
+    os._exit(0)

@@ -14,9 +14,11 @@ from fastapi import FastAPI, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from server import __version__
-from server.console.routes import ROUTERS
+from server.console.guards import CALIBRATION_BODY_BYTES, TokenFirst, trusted_hosts
+from server.console.routes import ROUTERS, calibration
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
@@ -54,6 +56,7 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
         description="The live match console: loop health and state, the planner's parameters, "
         "match control. Routes that change the match need `Authorization: Bearer <token>`.",
         lifespan=lifespan,
+        max_body_size=settings.max_body_bytes,
         # /docs is served from local assets by routes/pages.py; ReDoc would need a CDN.
         docs_url=None,
         redoc_url=None,
@@ -62,8 +65,15 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
     app.state.console = None
     app.state.viser = None
     app.add_exception_handler(RequestValidationError, _validation_error)
+    app.add_middleware(TokenFirst, token=settings.token)
+    # Added last, so it runs first: a request for a foreign host name gets nothing else.
+    app.add_middleware(
+        TrustedHostMiddleware, allowed_hosts=trusted_hosts(settings.host, settings.allowed_hosts)
+    )
+    calibration_bytes = max(settings.max_body_bytes, CALIBRATION_BODY_BYTES)
     for router in ROUTERS:
-        app.include_router(router)
+        large = router is calibration.router  # the page posts sampled colours and whole files
+        app.include_router(router, max_body_size=calibration_bytes if large else None)
     return app
 
 

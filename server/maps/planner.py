@@ -3,42 +3,50 @@
 For each field robot: the best one to kick the ball gets ``kick`` with the "kick to" field's
 target; every other field robot gets ``goto`` with the attack "go to" field's target when we are
 in control of the ball, or the defence one when we are not. The goalie is excluded from MAPS and
-runs its own behaviour (``server.maps.goalie``). ``plan_step`` is a pure function: the only
-memory between frames (ball-control mode and kicker, for hysteresis) goes in and comes out.
+runs its own behaviour (``server.maps.goalie``). Before it, the health monitor judges every robot
+(``server.maps.health``) and reallocation shares the roles among the robots available
+(``server.maps.roles``). ``plan_step`` is a pure function: the only memory between frames
+(mode and kicker for hysteresis, the robots' watches and roles) goes in and comes out.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
-from server.field import FieldSpec
-from server.maps import fast
 from server.maps.control import decide
 from server.maps.fields import (
     WorkingField,
     action_selection_field,
     attack_goto_field,
     defend_goto_field,
-    intercept_towards_home_goal,
-    keep_out_of_goal_area,
     kick_to_field,
 )
 from server.maps.goalie import goalie_plan
+from server.maps.health import Watch, monitor
 from server.maps.params import DEFAULT_PARAMS, Params
-from server.world import Ball, Command, HomeRobot, Mode, Opponent, Plan, RobotPlan, Role, WorldState
+from server.maps.roles import FORMATION, assign_roles, formation_point
+from server.maps.team import first_placed, support_targets
+from server.world import (
+    Ball,
+    Command,
+    HomeRobot,
+    Mode,
+    Opponent,
+    Plan,
+    RobotHealth,
+    RobotPlan,
+    Role,
+    WorldState,
+)
+
+__all__ = ["FORMATION", "Planner", "PlannerMemory", "formation_point", "plan_step"]
 
 Point = tuple[float, float]
-
-# Where each role waits while the ball is unseen, in fractions of the half length and width.
-FORMATION: dict[Role, tuple[float, float]] = {
-    Role.GOALIE: (-0.94, 0.0),
-    Role.DEFENDER: (-0.55, 0.0),
-    Role.LEFT_WING: (0.0, 0.5),
-    Role.RIGHT_WING: (0.0, -0.5),
-    Role.CENTRE: (0.2, 0.0),
-}
+DOUBTED = (RobotHealth.SUSPECT, RobotHealth.LOCKED, RobotHealth.KICK_INEFFECTIVE)
 
 
 class PlannerMemory(NamedTuple):
@@ -46,6 +54,18 @@ class PlannerMemory(NamedTuple):
 
     mode: Mode | None = None
     kicker: int | None = None
+    watches: Mapping[int, Watch] | None = None
+    """The health monitor's watch of every robot (``server.maps.health``)."""
+    t_ns: int | None = None
+    """The last frame's time."""
+    told: Mapping[int, RobotPlan] | None = None
+    """What the last plan told each robot (the monitor judges progress against it)."""
+    roles: Mapping[int, Role] | None = None
+    """The roles reallocation gave last frame."""
+
+    def restarted(self) -> PlannerMemory:
+        """The memory after a restart: no mode or kicker, the robots' health and roles kept."""
+        return PlannerMemory(None, None, self.watches, None, None, self.roles)
 
 
 _NO_MEMORY = PlannerMemory()
@@ -75,21 +95,63 @@ def plan_step(
     use_fast: bool = True,
     inspect: bool = False,
 ) -> PlanResult:
-    """One pass of Algorithm 1 over a world snapshot.
+    """One pass of Algorithm 1 over a world snapshot, after the health monitor and (when
+    ``params.reallocation`` is on) the reallocation of roles among the robots available.
 
     ``use_fast`` picks the numba kernels (proven equal to the numpy reference); ``inspect`` also
     returns every working field with its elements, which the hot path otherwise skips.
     """
     start_ns = time.perf_counter_ns()
     memory = memory or _NO_MEMORY
-    if use_fast and world.ball is not None:
-        # The whole frame in one kernel call, proven equal to the reference below.
-        robots, kicker, mode = fast.plan_frame(
-            world, world.ball, params, memory.mode, memory.kicker
+    watches = monitor(world, memory.watches or {}, memory.t_ns, memory.told or {})
+    health = {robot_id: watch.health for robot_id, watch in watches.items()}
+    penalties, roles, reallocated = None, memory.roles, None
+    if params.reallocation >= 0.5:
+        roles = reallocated = assign_roles(
+            world.field, world.home, health, memory.roles or {}, params
         )
-        plan = Plan(mode, kicker, robots, (time.perf_counter_ns() - start_ns) / 1000.0)
-        fields = inspect_fields(world, params) if inspect else None
-        return PlanResult(plan, PlannerMemory(mode, kicker), fields)
+        doubted = [i for i, h in health.items() if h in DOUBTED and i in roles]
+        penalties = dict.fromkeys(doubted, params.kicker_penalty_m) if doubted else None
+    if use_fast and world.ball is not None:
+        # Imported here, not at the top: the reference alone never loads numba.
+        from server.maps import fast  # noqa: PLC0415
+
+        robots, kicker, mode = fast.plan_frame(
+            world, world.ball, params, memory.mode, memory.kicker, penalties, reallocated
+        )
+        notes: tuple[str, ...] = ()
+    else:
+        planned = world if reallocated is None else _with_roles(world, reallocated)
+        robots, kicker, mode, notes = _reference_frame(planned, params, memory, penalties)
+    by_id = {r.id: r for r in robots}
+    out = []
+    for robot in world.home:
+        planned_robot = by_id.get(robot.id)
+        if planned_robot is None:  # failed: left out of every field, sent to its post
+            planned_robot = RobotPlan(robot.id, robot.role, Command.GOTO, *_post(world, robot))
+        out.append(planned_robot._replace(health=health[robot.id]))
+    plan = Plan(mode, kicker, tuple(out), (time.perf_counter_ns() - start_ns) / 1000.0, notes)
+    told = {r.id: r for r in out}
+    next_memory = PlannerMemory(mode, kicker, watches, world.t_ns, told, roles)
+    if inspect:
+        planned = world if reallocated is None else _with_roles(world, reallocated)
+        return PlanResult(plan, next_memory, inspect_fields(planned, params, memory))
+    return PlanResult(plan, next_memory, None)
+
+
+def _with_roles(world: WorldState, roles: Mapping[int, Role]) -> WorldState:
+    """The world as reallocation plans it: only the robots with a role, each in its role."""
+    home = tuple(replace(r, role=roles[r.id]) for r in world.home if r.id in roles)
+    return replace(world, home=home)
+
+
+def _reference_frame(
+    world: WorldState,
+    params: Params,
+    memory: PlannerMemory,
+    penalties: Mapping[int, float] | None,
+) -> tuple[tuple[RobotPlan, ...], int | None, Mode, tuple[str, ...]]:
+    """Algorithm 1 by the numpy reference: every robot's plan, the kicker, the mode, notes."""
     spec = world.field
     goalie: HomeRobot | None = None
     field_robots: list[HomeRobot] = []
@@ -101,81 +163,91 @@ def plan_step(
     plans: dict[int, RobotPlan] = {}
     if goalie is not None:
         plans[goalie.id] = goalie_plan(spec, goalie, world.ball, params)
-
     if world.ball is None:
         for robot in field_robots:
             x_m, y_m = formation_point(spec, robot.role)
             plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, x_m, y_m)
-        plan = _finish(world, plans, memory.mode or Mode.DEFEND, None, start_ns)
-        plan = Plan(plan.mode, None, plan.robots, plan.elapsed_us, ("ball unseen: formation",))
-        return PlanResult(plan, PlannerMemory(memory.mode, None), None)
-
+        robots = _in_order(world, plans)
+        return robots, None, memory.mode or Mode.DEFEND, ("ball unseen: formation",)
     ball = (world.ball.x_m, world.ball.y_m)
-    kicker, mode = decide(ball, field_robots, world.opponents, memory.mode, memory.kicker, params)
-    others = [robot for robot in field_robots if robot.id != kicker]
-    kick_target, goto_targets = _reference_targets(world, ball, params, kicker, others, mode)
-    for robot in field_robots:
-        if robot.id == kicker:
-            plans[kicker] = RobotPlan(kicker, robot.role, Command.KICK, *kick_target)
-        else:
-            plans[robot.id] = RobotPlan(robot.id, robot.role, Command.GOTO, *goto_targets[robot.id])
-    plan = _finish(world, plans, mode, kicker, start_ns)
-    fields = inspect_fields(world, params) if inspect else None
-    return PlanResult(plan, PlannerMemory(mode, kicker), fields)
-
-
-def _finish(
-    world: WorldState, plans: dict[int, RobotPlan], mode: Mode, kicker: int | None, start_ns: int
-) -> Plan:
-    robots = tuple(plans[robot.id] for robot in world.home if robot.id in plans)
-    return Plan(mode, kicker, robots, (time.perf_counter_ns() - start_ns) / 1000.0)
-
-
-def formation_point(spec: FieldSpec, role: Role) -> Point:
-    fx, fy = FORMATION[role]
-    return (fx * spec.half_length_m, fy * spec.half_width_m)
-
-
-def _reference_targets(
-    world: WorldState,
-    ball: Point,
-    params: Params,
-    kicker: int | None,
-    others: list[HomeRobot],
-    mode: Mode,
-) -> tuple[Point, dict[int, Point]]:
-    spec = world.field
-    kick_target = (0.0, 0.0)
+    kicker, mode = decide(
+        ball, field_robots, world.opponents, memory.mode, memory.kicker, params, penalties
+    )
+    goalie_plan_ = plans[goalie.id] if goalie is not None else None
+    plan_kicker = kicker
+    if goalie_plan_ is not None and goalie_plan_.command is Command.KICK:
+        # One kicker: the goalie clears from its area, so no field robot is sent to the ball.
+        kicker, plan_kicker = None, goalie_plan_.id
     if kicker is not None:
         kick = kick_to_field(world, ball, params)
         assert kick.chosen is not None
-        kick_target = spec.centre_of(*kick.chosen)
-    targets: dict[int, Point] = {}
-    for robot in others:
-        if mode is Mode.ATTACK:
-            attack = attack_goto_field(world, ball, robot, params)
-            assert attack.chosen is not None
-            targets[robot.id] = keep_out_of_goal_area(spec, spec.centre_of(*attack.chosen), params)
-        else:
-            defend = defend_goto_field(world, robot, params)
-            assert defend.chosen is not None
-            marked = spec.centre_of(*defend.chosen)
-            targets[robot.id] = intercept_towards_home_goal(spec, marked, params)
-    return kick_target, targets
+        plans[kicker] = RobotPlan(
+            kicker, _role_of(world, kicker), Command.KICK, *spec.centre_of(*kick.chosen)
+        )
+    placed = first_placed(ball, goalie_plan_, kicker)
+    targets, _ = support_targets(world, ball, params, kicker, mode, placed)
+    for robot_id, target in targets.items():
+        plans[robot_id] = RobotPlan(robot_id, _role_of(world, robot_id), Command.GOTO, *target)
+    return _in_order(world, plans), plan_kicker, mode, ()
 
 
-def inspect_fields(world: WorldState, params: Params) -> Inspection:
-    """All four working fields for every field robot (attack and defence both), by the
-    reference, with the contribution of every element."""
+def _post(world: WorldState, robot: HomeRobot) -> Point:
+    """Where a failed robot is sent: its role's formation point, or, when it stands there
+    already, 0.25 m from it towards the centre spot; if it moves there, it is alive."""
+    x_m, y_m = formation_point(world.field, robot.role)
+    if math.dist((robot.x_m, robot.y_m), (x_m, y_m)) > 0.2:
+        return (x_m, y_m)
+    norm = math.hypot(robot.x_m, robot.y_m) or 1.0
+    return (robot.x_m - 0.25 * robot.x_m / norm, robot.y_m - 0.25 * robot.y_m / norm)
+
+
+def _role_of(world: WorldState, robot_id: int) -> Role:
+    robot = world.robot(robot_id)
+    assert robot is not None
+    return robot.role
+
+
+def _in_order(world: WorldState, plans: dict[int, RobotPlan]) -> tuple[RobotPlan, ...]:
+    return tuple(plans[robot.id] for robot in world.home if robot.id in plans)
+
+
+def inspect_fields(
+    world: WorldState, params: Params, memory: PlannerMemory | None = None
+) -> Inspection:
+    """All four working fields for every field robot, attack and defence both, by the
+    reference, with the contribution of every element. The kicker and the hand-out order are
+    the plan's (from ``memory``, as ``plan_step`` decides them); the kicker's own "go to" fields
+    are those it would have with every other robot placed."""
     if world.ball is None:
         return Inspection(None, None)
+    memory = memory or _NO_MEMORY
     ball = (world.ball.x_m, world.ball.y_m)
+    spec = world.field
+    goalie = next((r for r in world.home if r.role is Role.GOALIE), None)
     field_robots = [robot for robot in world.home if robot.role is not Role.GOALIE]
+    kicker, _ = decide(ball, field_robots, world.opponents, memory.mode, memory.kicker, params)
+    goalie_plan_ = goalie_plan(spec, goalie, world.ball, params) if goalie is not None else None
+    if goalie_plan_ is not None and goalie_plan_.command is Command.KICK:
+        kicker = None
+    placed = first_placed(ball, goalie_plan_, kicker)
+    attack: dict[int, WorkingField] = {}
+    defend: dict[int, WorkingField] = {}
+    for mode, out in ((Mode.ATTACK, attack), (Mode.DEFEND, defend)):
+        targets, fields = support_targets(world, ball, params, kicker, mode, placed)
+        out.update(fields)
+        if kicker is not None:
+            kicker_robot = world.robot(kicker)
+            assert kicker_robot is not None
+            everyone = {**targets, **{k: v for k, v in placed.items() if k != kicker}}
+            if mode is Mode.ATTACK:
+                out[kicker] = attack_goto_field(world, ball, kicker_robot, params, everyone)
+            else:
+                out[kicker] = defend_goto_field(world, kicker_robot, params, everyone)
     return Inspection(
-        action_selection=action_selection_field(world.field, ball),
+        action_selection=action_selection_field(spec, ball),
         kick_to=kick_to_field(world, ball, params),
-        attack_goto={r.id: attack_goto_field(world, ball, r, params) for r in field_robots},
-        defend_goto={r.id: defend_goto_field(world, r, params) for r in field_robots},
+        attack_goto={r.id: attack[r.id] for r in field_robots if r.id in attack},
+        defend_goto={r.id: defend[r.id] for r in field_robots if r.id in defend},
     )
 
 
@@ -208,4 +280,6 @@ class Planner:
         return result.plan
 
     def reset(self) -> None:
-        self.memory = PlannerMemory()
+        """After a restart: mode and kicker forgotten, the robots' health and roles kept (a
+        dead robot is still dead after a goal)."""
+        self.memory = self.memory.restarted()

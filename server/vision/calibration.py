@@ -20,7 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from server.errors import UserError
-from server.textfile import read_text_file
+from server.textfile import parse_json, read_text_file
 from server.vision.markers import MarkerSpec
 from server.vision.profile import ColourProfile, default_profile
 
@@ -214,11 +214,9 @@ def load_calibration(path: str | Path) -> Calibration:
     except UserError as error:
         raise CalibrationError(str(error)) from None
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise CalibrationError(
-            f"calibration {path}: invalid JSON at line {error.lineno} column {error.colno}"
-        ) from None
+        data = parse_json(text)
+    except ValueError as error:  # malformed, or nested deeper than Python's recursion limit
+        raise CalibrationError(f"calibration {path}: {error}") from None
     try:
         return Calibration.from_json(data)
     except (ValueError, TypeError) as error:
