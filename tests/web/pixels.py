@@ -36,9 +36,7 @@ def field_image(page: Page) -> npt.NDArray[np.int16]:
     return bgr[:, :, ::-1].astype(np.int16)
 
 
-def count(
-    page: Page, box: tuple[float, float, float, float] | None = None
-) -> dict[str, Any]:
+def count(page: Page, box: tuple[float, float, float, float] | None = None) -> dict[str, Any]:
     """Counts of each colour in the field view, or in ``box`` (page x, y, w, h) of it; with the
     mean brightness and the number of pixels looked at."""
     image = field_image(page)

@@ -45,7 +45,7 @@ def test_field_canvas_draws_field_and_robots_and_moves(
     first = page.get_by_test_id("field-canvas").screenshot()
     page.wait_for_timeout(1200)
     assert page.get_by_test_id("field-canvas").screenshot() != first  # the match moves
-    seq = int(page.get_by_test_id("frame-seq").inner_text())
+    seq = int(page.get_by_test_id("frame-seq").text_content() or "0")  # a hidden tab: its text
     assert seq > 10
     assert errors == []
 

@@ -153,7 +153,9 @@ def test_swagger_ui_works_with_nothing_but_the_console(
     assert errors == []
 
 
-def test_a_layer_with_no_data_for_its_robot_says_so(dashboard: Dashboard, open_page: Opener) -> None:
+def test_a_layer_with_no_data_for_its_robot_says_so(
+    dashboard: Dashboard, open_page: Opener
+) -> None:
     page, errors = open_live(open_page, dashboard)
     home = dashboard.http.get("/api/state").json()["world"]["home"]
     goalie = next(r["id"] for r in home if r["role"] == "goalie")

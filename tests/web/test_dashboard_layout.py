@@ -1,6 +1,6 @@
-"""The dashboard at the match table's screen sizes: every weight control can be reached and works,
-HALT stays on a phone's screen and halts, and an operator's arrangement of the panels survives a
-reload (and "Reset layout" brings the default back). Screenshots of each size go to the artifacts."""
+"""The dashboard at the match table's screen sizes: every weight control can be reached and
+works, HALT stays on a phone's screen and halts, and an operator's arrangement of the panels
+survives a reload ("Reset layout" brings the default back). Screenshots of each size are kept."""
 
 from __future__ import annotations
 
@@ -108,8 +108,8 @@ def test_on_a_phone_halt_stays_on_screen_and_halts(
             page.evaluate(f"document.getElementById('layout').scrollTo(0, {scroll})")
             box = halt.bounding_box()
             assert box is not None
-            assert 0 <= box["x"] and box["x"] + box["width"] <= PHONE[0]
-            assert 0 <= box["y"] and box["y"] + box["height"] <= PHONE[1]
+            assert box["x"] >= 0 and box["x"] + box["width"] <= PHONE[0]
+            assert box["y"] >= 0 and box["y"] + box["height"] <= PHONE[1]
             assert halt.evaluate(AT_ITS_CENTRE.replace("el.scrollIntoView", "void"))["ok"]
         page.screenshot(path=str(artifacts / "dashboard-390x844-scrolled.png"))
         halt.click()
@@ -129,7 +129,7 @@ def test_tablet_width_is_one_column(
     lefts = page.evaluate(
         "[...document.querySelectorAll('.column-panel')].map(p => p.getBoundingClientRect().left)"
     )
-    assert len(lefts) >= 8 and len(set(round(x) for x in lefts)) == 1
+    assert len(lefts) >= 8 and len({round(x) for x in lefts}) == 1
     page.screenshot(path=str(artifacts / "dashboard-800x1100.png"), full_page=True)
     page.close()
     assert errors == []

@@ -86,7 +86,8 @@ def test_a_reset_while_paused_draws_no_old_robots_and_health_stays_calm(
     dashboard: Dashboard, open_page: Opener, artifacts: Path
 ) -> None:
     page, errors = open_live(open_page, dashboard)
-    assert count(page)["yellow"] > 200  # our robots are drawn
+    drawn = count(page)  # our robots (yellow, like the home goal's line), the opponents (blue)
+    assert drawn["yellow"] > 1000 and drawn["blue"] > 1000
     try:
         assert dashboard.http.post("/api/match/pause").status_code == 200
         page.wait_for_function("window.__maps.state() === 'paused'")
@@ -94,15 +95,22 @@ def test_a_reset_while_paused_draws_no_old_robots_and_health_stays_calm(
         page.wait_for_function("window.__maps.state() === 'resetting'", timeout=5_000)
         page.wait_for_timeout(1500)  # vision stays stale while the simulator is paused
         expect(page.get_by_test_id("vision-status")).to_have_attribute("data-ok", "true")
-        shown = count(page)
-        assert shown["yellow"] < 30 and shown["blue"] < 30  # not the match before the reset
-        band = count(page, top_band(page))
-        assert band["resetting"] > band["total"] * 0.4
+        if page.evaluate("window.__maps.state()") == "resetting":
+            shown = count(page)
+            # Not the match before the reset: the goal's line is all that is left in yellow.
+            assert shown["yellow"] < drawn["yellow"] * 0.4 and shown["blue"] < drawn["blue"] * 0.2
+            band = count(page, top_band(page))
+            assert band["resetting"] > band["total"] * 0.4
+        else:  # vision has seen the new kick-off: what is drawn is the simulator's truth
+            seen = dashboard.http.get("/api/state").json()["world"]["home"]
+            truth = dashboard.console.loop.sim.truth().home  # type: ignore[union-attr]
+            for robot, real in zip(sorted(seen, key=lambda r: r["id"]), truth, strict=True):
+                assert abs(robot["x"] - real.x_m) + abs(robot["y"] - real.y_m) < 0.1
         page.screenshot(path=str(artifacts / "dashboard-reset-while-paused.png"))
         assert dashboard.http.post("/api/match/start").status_code == 200
         page.wait_for_function("window.__maps.state() === 'running'", timeout=10_000)
         page.wait_for_timeout(300)
-        assert count(page)["yellow"] > 200
+        assert count(page)["yellow"] > drawn["yellow"] * 0.6
     finally:
         dashboard.http.post("/api/match/start")
     assert errors == []
