@@ -30,6 +30,8 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("serve", "the live console: match loop, API and dashboard (default: the simulator)"),
     ("recordings", "the match recordings on disk: list, info, recover"),
     ("ssl_log", "SSL log files: info, export a recording, play one over UDP"),
+    ("replay", "the dashboard in review mode: recordings only, no loop, no radio"),
+    ("tune", "weight search by simulated sessions, on a local pool or Ray"),
 )
 
 

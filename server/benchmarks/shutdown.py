@@ -48,7 +48,10 @@ def _one(command: list[str], viewer: bool) -> tuple[float, float | None]:
     """Milliseconds from SIGTERM to exit, and the "stopped in" figure printed (if any)."""
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert process.stdout is not None
-    match = _LINK.search(process.stdout.readline())
+    line = process.stdout.readline()
+    while line and not _LINK.search(line):  # serve's start-up progress comes before its link
+        line = process.stdout.readline()
+    match = _LINK.search(line)
     if match is None:
         process.kill()
         raise RuntimeError(f"did not start: {process.communicate()[1][-500:]}")

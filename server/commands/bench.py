@@ -1,6 +1,6 @@
-"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,league,dashboard,all}``: the
-benchmarks (server/benchmarks/), installed with the package so the command works wherever it is
-installed."""
+"""``maps-console bench {plan,vision,stream,sim,radio,shutdown,league,replay,tune,dashboard,all}``:
+the benchmarks (server/benchmarks/), installed with the package so the command works wherever it
+is installed."""
 
 from __future__ import annotations
 
@@ -21,6 +21,8 @@ BENCHMARKS: dict[str, str] = {
     "radio": "server.benchmarks.radio",
     "shutdown": "server.benchmarks.shutdown",
     "league": "server.benchmarks.league",
+    "replay": "server.benchmarks.replay",
+    "tune": "server.benchmarks.tune",
     "dashboard": "server.benchmarks.dashboard",
 }
 

@@ -25,12 +25,14 @@ from types import FrameType
 from typing import NoReturn
 
 import uvicorn
+from fastapi import FastAPI
 
 from server.console.app import create_app
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings, load_settings
 from server.errors import UserError
 from server.sim.opponents import LAYOUTS
+from server.sim.profile import PROFILE_NAMES
 
 SEND_BUFFER_BYTES = 32 * 1024
 WS_MAX_MESSAGE_BYTES = 64 * 1024
@@ -63,6 +65,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--initial", default=None, metavar="FILE.json", help="start world for ids")
     parser.add_argument("--opponents", default=None, choices=LAYOUTS, help="simulated opposition")
     parser.add_argument("--seed", type=int, default=None, help="simulator seed")
+    parser.add_argument(
+        "--profile", default=None, choices=PROFILE_NAMES, help="simulated robots (modern)"
+    )
     parser.add_argument(
         "--presets", default=None, metavar="DIR", help="parameter presets folder (presets)"
     )
@@ -127,7 +132,19 @@ class _Server(uvicorn.Server):
                 await asyncio.wait_for(self._wake.wait(), 0.1)
 
 
-def _bind(settings: ConsoleSettings) -> socket.socket:
+def server_config(app: FastAPI) -> uvicorn.Config:
+    return uvicorn.Config(
+        app,
+        log_level="warning",
+        # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
+        timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
+        lifespan="on",
+        # A client's messages are small subscriptions; a bigger one closes its socket (1009).
+        ws_max_size=WS_MAX_MESSAGE_BYTES,
+    )
+
+
+def bind(settings: ConsoleSettings) -> socket.socket:
     family = socket.AF_INET6 if ":" in settings.host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -153,8 +170,9 @@ def _bind(settings: ConsoleSettings) -> socket.socket:
 
 
 def _say(text: str) -> None:
+    """Progress on stdout, before the link: stderr is kept for the one line of an error."""
     line = text if text.startswith(" ") else f"maps-console: {text}"
-    print(line, file=sys.stderr, flush=True)
+    print(line, flush=True)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -171,6 +189,7 @@ def run(args: argparse.Namespace) -> int:
         initial=None if args.initial is None else Path(args.initial),
         opponents=args.opponents,
         seed=args.seed,
+        profile=args.profile,
         presets=None if args.presets is None else Path(args.presets),
         calibrations=None if args.calibrations is None else Path(args.calibrations),
         viser_port=args.viser_port,
@@ -182,7 +201,7 @@ def run(args: argparse.Namespace) -> int:
     if args.no_record:
         settings = settings.model_copy(update={"record": None})
     settings = settings.with_token()
-    sock = _bind(settings)
+    sock = bind(settings)
     started_ns = time.monotonic_ns()
     # Start-up takes seconds (numba loads or compiles the planner's kernels): say what is going on.
     where = f"{settings.host}:{sock.getsockname()[1]}"
@@ -195,18 +214,13 @@ def run(args: argparse.Namespace) -> int:
         raise
     _say(f"  ready in {(time.monotonic_ns() - started_ns) / 1e9:.1f} s; starting the web server")
     app = create_app(settings, build=lambda _: console)
-    config = uvicorn.Config(
-        app,
-        log_level="warning",
-        # uvicorn hands this to asyncio.timeout, which takes seconds as a float.
-        timeout_graceful_shutdown=GRACEFUL_S,  # type: ignore[arg-type]
-        lifespan="on",
-        # A client's messages are small subscriptions; a bigger one closes its socket (1009).
-        ws_max_size=WS_MAX_MESSAGE_BYTES,
-    )
+    config = server_config(app)
     server = _Server(config, console)
     port = sock.getsockname()[1]
-    recording = "off" if console.recorder is None else str(console.recorder.path)
+    recorder = console.recorder
+    recording = "off" if recorder is None else str(recorder.path)
+    if recorder is not None and recorder.alarm is not None:
+        recording = f"FAILED ({recorder.alarm}); the match goes on"
     print(f"MAPS Console: {settings.dashboard_url(port)}", flush=True)
     print(
         f"  source {console.source_name}, radio {settings.radio}, recording {recording}", flush=True

@@ -7,6 +7,7 @@ start-up and shutdown, and shutdown halts the robots before anything else.
 from __future__ import annotations
 
 import asyncio
+import time
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 
@@ -18,22 +19,39 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from server import __version__
 from server.console.guards import CALIBRATION_BODY_BYTES, TokenFirst, trusted_hosts
+from server.console.presets import PresetStore
 from server.console.routes import ROUTERS, calibration
 from server.console.runtime import Console, build_console
 from server.console.settings import ConsoleSettings
 from server.console.viser_view import ViserView
+from server.recording.library import Library
+from server.tune.service import TuneService
 
 Builder = Callable[[ConsoleSettings], Console]
 
 
-def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> FastAPI:
-    """The app for ``settings`` (which must carry a token: see ``ConsoleSettings.with_token``)."""
+def create_app(
+    settings: ConsoleSettings, *, build: Builder = build_console, review: Library | None = None
+) -> FastAPI:
+    """The app for ``settings`` (which must carry a token: see ``ConsoleSettings.with_token``).
+
+    With ``review``, the app serves those recordings only: no loop, no devices, no 3D view.
+    """
     if not settings.token:
         raise ValueError("the console needs a token (ConsoleSettings.with_token())")
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        if review is not None:
+            app.state.library = review
+            try:
+                yield
+            finally:
+                review.close()
+            return
         console = await asyncio.to_thread(build, settings)
+        library = Library(settings.record, current=lambda: console.recorder)
+        app.state.library = library
         console.hub.attach(asyncio.get_running_loop())
         console.loop.start_thread()
         app.state.console = console
@@ -47,8 +65,10 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
             app.state.console = None
             app.state.viser = None
             await asyncio.to_thread(console.close)
+            library.close()
             if viser is not None:
                 await asyncio.to_thread(viser.close)
+            await asyncio.to_thread(app.state.tune.close)  # a running tune's workers end too
 
     app = FastAPI(
         title="MAPS Console",
@@ -62,8 +82,13 @@ def create_app(settings: ConsoleSettings, *, build: Builder = build_console) -> 
         redoc_url=None,
     )
     app.state.token = settings.token
+    app.state.allowed_origins = settings.allowed_origins
+    app.state.review = review is not None
+    app.state.started_ns = time.monotonic_ns()
+    app.state.library = None
     app.state.console = None
     app.state.viser = None
+    app.state.tune = TuneService(PresetStore(settings.presets), settings.tuning)
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.add_middleware(TokenFirst, token=settings.token)
     # Added last, so it runs first: a request for a foreign host name gets nothing else.

@@ -13,7 +13,8 @@ from __future__ import annotations
 import re
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, create_model
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from server.console.settings import Opponents
 from server.console.ticks import RunState, VisionHealth
@@ -24,6 +25,8 @@ from server.sim.live import MAX_SPEED
 from server.world import Command, Mode, RobotHealth, Role
 
 _STRICT = ConfigDict(extra="forbid", strict=True)
+CALIBRATION_NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$"
+"""A file name the console writes (a preset, a calibration): the presets' own rule."""
 _SENT = ConfigDict(json_schema_serialization_defaults_required=True)
 """For messages the server sends whole: a field with a default is still always there."""
 # The loop's own frozen dataclasses (``VisionHealth``, ``RadioStats``) are part of the contract as
@@ -31,9 +34,19 @@ _SENT = ConfigDict(json_schema_serialization_defaults_required=True)
 FieldKind = Literal[FIELD_KINDS]  # type: ignore[valid-type]
 
 
+class RecorderHealth(BaseModel):
+    status: Literal["recording", "failed", "closed"]
+    path: str | None
+    written: int
+    dropped: int
+    alarm: str | None
+    """Why the recording stopped (a full disk, a read-only or lost folder); the match goes on."""
+
+
 class Health(BaseModel):
     status: Literal["ok", "degraded"]
-    """``degraded``: vision is stale, the radio link is down or the loop has stopped."""
+    """``degraded``: vision is stale, the radio link is down, the loop has stopped, or an alarm
+    is raised (see ``alarms``)."""
     reasons: list[str] = []
     """Why it is degraded, one line each (``radio: write to ... timed out: ...``)."""
     version: str
@@ -47,6 +60,11 @@ class Health(BaseModel):
     loop_alive: bool
     loop_errors: int
     recording: str | None
+    recorder: RecorderHealth | None = None
+    alarms: list[str] = []
+    """What needs the operator's attention, one line each (the recorder's alarm)."""
+    mode: Literal["live", "review"] = "live"
+    """``review``: ``maps-console replay``, recordings only (no loop, no radio)."""
     uptime_s: float
     stream_clients: int
     stream_lagging: int
@@ -171,6 +189,39 @@ class ParamsOut(BaseModel):
     params: list[ParamSpecOut]
 
 
+UNKNOWN_NAMES_SHOWN = 5
+"""Unknown parameter names a 422 lists; the rest are only counted."""
+_PARAM_NAMES = frozenset(spec.name for spec in PARAM_SPECS)
+
+
+class _KnownNamesOnly(BaseModel):
+    """Refuses unknown names in one pass before any field is validated: pydantic's own
+    ``extra="forbid"`` builds one error per unknown name, and a 1 MiB body holds 90,000 of them
+    (seconds on the event loop to build and send the list). The first few are named, with the
+    count, in pydantic's own error form (so the 422's first line still starts with the name)."""
+
+    model_config = _STRICT
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_names(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        unknown = [name for name in data if name not in _PARAM_NAMES]
+        if not unknown:
+            return data
+        why = PydanticCustomError(
+            "extra_forbidden",
+            "unknown parameter ({count} unknown in all)",
+            {"count": len(unknown)},
+        )
+        first = [
+            InitErrorDetails(type=why, loc=(str(name)[:60],), input=None)
+            for name in unknown[:UNKNOWN_NAMES_SHOWN]
+        ]
+        raise ValidationError.from_exception_data("ParamsUpdate", first)
+
+
 def _params_update_model() -> type[BaseModel]:
     fields: dict[str, Any] = {
         spec.name: (
@@ -187,7 +238,7 @@ def _params_update_model() -> type[BaseModel]:
     }
     model: type[BaseModel] = create_model(
         "ParamsUpdate",
-        __config__=_STRICT,
+        __base__=_KnownNamesOnly,
         __doc__="A partial update {name: value}; all or nothing, applied on the next tick.",
         **fields,
     )
@@ -220,19 +271,6 @@ class MatchSettingsIn(BaseModel):
 class FailureIn(BaseModel):
     model_config = _STRICT
     failed: bool = Field(description="true: the robot stops obeying and stands still")
-
-
-class Recording(BaseModel):
-    name: str
-    bytes: int
-    complete: bool
-    """False for a ``.part`` file: being written, or left by a crash."""
-
-
-class Recordings(BaseModel):
-    recording: bool
-    current: str | None
-    files: list[Recording]
 
 
 # --- the dashboard's own routes -------------------------------------------------------------
@@ -288,9 +326,74 @@ class PresetSaved(BaseModel):
     presets: list[str]
 
 
+# --- weight tuning (maps-console tune from the console, docs/scaling.md) ----------------------
+
+
+class TuneIn(BaseModel):
+    """``POST /api/tune``: a tune on the console's machine, with ``maps-console tune``'s options."""
+
+    model_config = _STRICT
+    params: str | None = Field(None, max_length=2000)
+    """``a,b=lo:hi,...`` within the schema's bounds; None: the default search."""
+    budget: int = Field(20, ge=1, le=1000)
+    sessions_per_trial: int = Field(2, ge=1, le=50)
+    minutes: float = Field(1.0, gt=0, le=10, allow_inf_nan=False)
+    opponents: list[Opponents] = Field(
+        default_factory=lambda: ["stationary", "chaser"], min_length=1
+    )
+    objective: Literal["goal-diff", "goals-for", "goals-against"] = "goal-diff"
+    sampler: Literal["tpe", "random"] = "tpe"
+    seed: int = Field(0, ge=0, le=1_000_000)
+    holdout: int = Field(4, ge=2, le=50)
+    top: int = Field(3, ge=1, le=10)
+    workers: int | None = Field(None, ge=1, le=64)
+    """None: one per core."""
+    preset: str = Field("tune-console", pattern=CALIBRATION_NAME_PATTERN)
+    """The preset the best weights are saved as."""
+
+
+class TuneTrial(BaseModel):
+    model_config = _SENT
+    trial: int
+    state: Literal["complete", "failed"]
+    objective: float | None
+    params: dict[str, float]
+    per_opponent: dict[str, float] | None = None
+    """Goal difference per 5 minutes against each opposition."""
+    error: str | None = None
+    attempts: int = 1
+
+
+class TuneVsDefaults(BaseModel):
+    diff: float
+    se: float
+    beats: bool
+    """More than two standard errors above the defaults on the held-out seeds."""
+
+
+class TuneBest(BaseModel):
+    trial: int
+    objective: float
+    """On the held-out seeds."""
+    train_objective: float
+    params: dict[str, float]
+    vs_defaults: TuneVsDefaults
+
+
+class TuneStatus(BaseModel):
+    model_config = _SENT
+    state: Literal["idle", "running", "done", "stopped", "failed"]
+    budget: int | None = None
+    done: int = 0
+    trials: list[TuneTrial] = Field(default_factory=list)
+    best: TuneBest | None = None
+    preset: str | None = None
+    error: str | None = None
+
+
 # --- calibration (the calibration page) -------------------------------------------------------
 
-CALIBRATION_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")
+CALIBRATION_NAME = re.compile(CALIBRATION_NAME_PATTERN)
 CLASS_NAME = re.compile(r"^[a-z][a-z0-9_]{0,23}$")
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Channel = Annotated[int, Field(ge=0, le=255)]
@@ -502,11 +605,142 @@ class FrameBody(BaseModel):
     """The planner's chosen cell [iy, ix] of each subscribed whole field."""
 
 
+class ReplayStatus(BaseModel):
+    """Server to client on ``/ws/replay`` (text): where the cursor is and how it moves; the
+    answer to every op."""
+
+    model_config = _SENT
+
+    type: Literal["replay"] = "replay"
+    t_ns: int
+    start_ns: int
+    end_ns: int
+    playing: bool
+    speed: float
+    """Negative: backwards."""
+    skip_stopped: bool
+    ended: bool
+    name: str | None = None
+
+
+class ReplayHello(Hello):
+    """The first message of ``/ws/replay``: the live hello, and the recording's span."""
+
+    replay: ReplayStatus
+
+
 WIRE_MODELS: tuple[type[BaseModel], ...] = (
     Hello,
     Subscribe,
     Subscribed,
     StreamError,
     FrameBody,
+    ReplayStatus,
+    ReplayHello,
 )
 """The stream's messages, which no route declares (the REST models come from the app's routes)."""
+
+
+# --- recordings and replay (DESIGN.md §4) -------------------------------------------------------
+
+
+class Score(BaseModel):
+    model_config = ConfigDict(populate_by_name=True)
+    goals_for: int = Field(serialization_alias="for")
+    goals_against: int = Field(serialization_alias="against")
+
+
+class RecordingOut(BaseModel):
+    name: str
+    start_ns: int | None
+    end_ns: int | None
+    duration_s: float
+    size_bytes: int
+    finished: bool
+    status: Literal["finished", "recovered", "unfinished", "damaged"]
+    """``unfinished``: a ``.part`` being written or left by a crash (``recordings recover``);
+    ``damaged``: not readable as a recording (``reason`` says why)."""
+    reason: str | None
+    started_utc: str | None
+    version: str | None
+    current: bool
+    """The recording this console is writing now."""
+    score: Score
+    events: int
+
+
+class RecordingsOut(BaseModel):
+    recordings: list[RecordingOut]
+    recording: bool
+    """Whether this console is recording (False in review mode or with recording off)."""
+    current: str | None
+
+
+class EventsOut(BaseModel):
+    events: list[Event]
+
+
+class FrameOut(BaseModel):
+    """The newest recorded tick at or before a time."""
+
+    t_ns: int
+    seq: int
+    world: WorldSnapshot
+    plan: PlanSnapshot | None
+    params: dict[str, float]
+    """The weights in force at that tick."""
+    state: RunState
+    events: list[Event]
+
+
+class WhatIfFrame(BaseModel):
+    t_ns: int
+    seq: int
+    recorded: PlanSnapshot
+    replanned: PlanSnapshot
+    changed: bool
+    changed_robots: list[int]
+    """Robots whose command or target differs."""
+
+
+class RobotChanges(BaseModel):
+    planned: int
+    changed: int
+    changed_fraction: float
+
+
+class WhatIfOut(BaseModel):
+    frames: list[WhatIfFrame]
+    """One moment: its frame; a range: the changed frames (at most 500, see ``truncated``)."""
+    frames_planned: int
+    frames_changed: int
+    changed_fraction: float
+    per_robot: dict[str, RobotChanges]
+    """By robot id: how often its decision (command and target) changes."""
+    truncated: bool
+
+
+class SeriesOut(BaseModel):
+    """What the replay plots show, a row per tick (thinned evenly to at most 2000 rows)."""
+
+    columns: list[str]
+    rows: list[list[int | float | str | None]]
+    every: int
+    """One row in this many ticks."""
+
+
+class WhatIfIn(BaseModel):
+    """One moment (``t_ns``), a range (``from_ns``, ``to_ns``) or, with neither, the whole
+    recording, re-planned with ``params`` on top of the weights in force at each tick."""
+
+    model_config = _STRICT
+    t_ns: int | None = Field(None, ge=0)
+    from_ns: int | None = Field(None, ge=0)
+    to_ns: int | None = Field(None, ge=0)
+    params: dict[str, float] = Field(default_factory=dict, max_length=200)
+
+
+class BookmarkIn(BaseModel):
+    model_config = _STRICT
+    t_ns: int = Field(ge=0)
+    label: str = Field("", max_length=120)

@@ -130,6 +130,7 @@ def open_source(
     fps: float = 60.0,
     calibration: Path | None = None,
     opponents: str = "stationary",
+    profile: str = "modern",
     seed: int = 0,
     team: str = "yellow",
     referee: str | None = None,
@@ -140,7 +141,7 @@ def open_source(
     if referee is not None and spec.kind != "ssl":
         raise UserError("--referee drives the team from league vision: it needs --source ssl")
     if spec.kind == "sim":
-        sim = SimSource(fps=fps, opponents=opponents, seed=seed)
+        sim = SimSource(fps=fps, opponents=opponents, seed=seed, profile=profile)
         return sim, sim.calibration()
     if spec.kind == "ssl":
         league = LeagueSource(

@@ -9,7 +9,7 @@ from typing import Any, Protocol
 
 from server.console.timings import StageStats
 from server.maps.params import Params
-from server.maps.planner import Inspection
+from server.maps.planner import Inspection, PlannerMemory, Wanted
 from server.radio.stats import RadioStats
 from server.world import Plan, WorldState
 
@@ -71,6 +71,8 @@ class SimStatus:
     goals_against: int
     holding: bool
     truth: WorldState
+    locked_robots: int = 0
+    """Locks so far (server.sim.metrics: pushing against something, still, for 2 s)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,15 +108,22 @@ class Tick:
     """Events of this tick only."""
     radio_tx: bytes = b""
     """The bytes that went on the (simulated) air this tick, when the link shows them."""
+    memory: PlannerMemory | None = None
+    """The planner's memory going into this tick's plan (recorded, so a replay re-plans exactly)."""
 
 
 class Publisher(Protocol):
     def publish(self, tick: Tick) -> None: ...
-    def wants_fields(self) -> bool: ...
+    def wanted_fields(self) -> Wanted: ...
 
 
 class TickRecorder(Protocol):
+    """The recorder as the loop sees it: it never blocks, and never raises into the loop."""
+
     def record_tick(self, tick: Tick) -> None: ...
     def record_params(
         self, t_ns: int, params: Params, changes: dict[str, float], by: str
     ) -> None: ...
+    def take_alarms(self) -> list[LoopEvent]:
+        """Alarms raised since the last call (a full disk, a lost folder), for the tick's events."""
+        ...

@@ -9,10 +9,12 @@ from server.console import schemas
 from server.console.runtime import Console
 from server.console.ticks import SimStatus, Tick
 from server.console.wire import FRAME_FORMAT, PROTOCOL_VERSION
+from server.field import FieldSpec
 from server.maps.inspect import FIELD_KINDS, KEY_FORMAT, PER_ROBOT
-from server.maps.params import params_schema
+from server.maps.params import Params, params_schema
 from server.maps.planner import inspect_fields
 from server.snapshot import FIELD_KEYS, plan_to_dict, world_to_dict
+from server.world import Role
 
 
 def sim_state(sim: SimStatus | None) -> schemas.SimState | None:
@@ -57,12 +59,17 @@ def health(console: Console) -> schemas.Health:
     alive = loop.running
     recorder = console.recorder
     clients, lagging = console.hub.lag()
+    recorder_health = None if recorder is None else recorder.health()
+    alarms = (
+        [] if recorder_health is None or recorder_health.alarm is None else [recorder_health.alarm]
+    )
     reasons = [] if alive else ["loop: stopped"]
     if stale:
         reasons.append("vision: no fresh frame")
     if not link_up:
         error = None if tick is None else tick.radio.last_error
         reasons.append(f"radio: {error or 'link down'}")
+    reasons.extend(f"recorder: {alarm}" for alarm in alarms)
     return schemas.Health(
         status="degraded" if reasons else "ok",
         reasons=reasons,
@@ -77,9 +84,35 @@ def health(console: Console) -> schemas.Health:
         loop_alive=alive,
         loop_errors=loop.errors,
         recording=None if recorder is None else recorder.path.name,
+        recorder=None
+        if recorder_health is None
+        else schemas.RecorderHealth(**recorder_health.as_dict()),
+        alarms=alarms,
         uptime_s=round((time.monotonic_ns() - console.started_ns) / 1e9, 3),
         stream_clients=clients,
         stream_lagging=lagging,
+    )
+
+
+def review_health(started_ns: int) -> schemas.Health:
+    """Review mode (``maps-console replay``): recordings only, nothing live to be unwell."""
+    return schemas.Health(
+        status="ok",
+        version=__version__,
+        source="review",
+        radio="none",
+        state="review",
+        loop_hz=0.0,
+        ticks=0,
+        vision_stale=False,
+        radio_link_up=False,
+        loop_alive=False,
+        loop_errors=0,
+        recording=None,
+        mode="review",
+        uptime_s=round((time.monotonic_ns() - started_ns) / 1e9, 3),
+        stream_clients=0,
+        stream_lagging=0,
     )
 
 
@@ -93,11 +126,17 @@ def hello(console: Console) -> schemas.Hello:
     loop = console.loop
     tick = loop.latest
     spec = tick.world.field if tick is not None else loop.pipeline.tracker.field
+    return hello_for(spec, loop.params, tick)
+
+
+def hello_for(spec: FieldSpec, weights: Params, tick: Tick | None) -> schemas.Hello:
+    """The stream's hello for a field, the weights in force and the newest tick (live or
+    replayed: both streams start the same way)."""
     ids = sorted(r.id for r in tick.world.home) if tick is not None else []
     return schemas.Hello(
         protocol=PROTOCOL_VERSION,
         field=schemas.FieldInfo(**{key: getattr(spec, key) for key in FIELD_KEYS}),
-        params=params(console).params,
+        params=[schemas.ParamSpecOut(**p) for p in params_schema(weights)],
         fields=schemas.FieldCatalogue(
             kinds=list(FIELD_KINDS),
             per_robot=list(PER_ROBOT),
@@ -114,7 +153,11 @@ def _element_names(tick: Tick | None) -> dict[str, list[str]]:
     """Each working field's element names, as the planner builds them for the latest world."""
     if tick is None or tick.world.ball is None or not tick.world.home:
         return {}
-    fields = inspect_fields(tick.world, tick.params)
+    first = next((r.id for r in tick.world.home if r.role is not Role.GOALIE), None)
+    kinds = {("action_selection", None), ("kick_to", None)}
+    fields = inspect_fields(
+        tick.world, tick.params, wanted=kinds | {("attack_goto", first), ("defend_goto", first)}
+    )
     out: dict[str, list[str]] = {}
     for kind, found in (
         ("action_selection", fields.action_selection),

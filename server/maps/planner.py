@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
@@ -70,6 +70,12 @@ class PlannerMemory(NamedTuple):
 
 _NO_MEMORY = PlannerMemory()
 
+FieldId = tuple[str, int | None]
+"""One working field: its kind and, for the per-robot kinds, the robot (``("kick_to", None)``,
+``("attack_goto", 3)``)."""
+Wanted = bool | Collection[FieldId]
+"""Which working fields a plan should also inspect: all (True), none (False) or those named."""
+
 
 @dataclass(frozen=True, slots=True)
 class Inspection:
@@ -93,13 +99,14 @@ def plan_step(
     memory: PlannerMemory | None = None,
     *,
     use_fast: bool = True,
-    inspect: bool = False,
+    inspect: Wanted = False,
 ) -> PlanResult:
     """One pass of Algorithm 1 over a world snapshot, after the health monitor and (when
     ``params.reallocation`` is on) the reallocation of roles among the robots available.
 
     ``use_fast`` picks the numba kernels (proven equal to the numpy reference); ``inspect`` also
-    returns every working field with its elements, which the hot path otherwise skips.
+    returns the working fields it names (every one for True) with their elements, which the hot
+    path otherwise skips.
     """
     start_ns = time.perf_counter_ns()
     memory = memory or _NO_MEMORY
@@ -108,7 +115,7 @@ def plan_step(
     penalties, roles, reallocated = None, memory.roles, None
     if params.reallocation >= 0.5:
         roles = reallocated = assign_roles(
-            world.field, world.home, health, memory.roles or {}, params
+            world.field, world.home, health, memory.roles or {}, params, use_fast=use_fast
         )
         doubted = [i for i, h in health.items() if h in DOUBTED and i in roles]
         penalties = dict.fromkeys(doubted, params.kicker_penalty_m) if doubted else None
@@ -127,16 +134,30 @@ def plan_step(
     out = []
     for robot in world.home:
         planned_robot = by_id.get(robot.id)
+        robot_health = health[robot.id]
         if planned_robot is None:  # failed: left out of every field, sent to its post
-            planned_robot = RobotPlan(robot.id, robot.role, Command.GOTO, *_post(world, robot))
-        out.append(planned_robot._replace(health=health[robot.id]))
+            x_m, y_m = _post(world, robot)
+            planned_robot = RobotPlan(robot.id, robot.role, Command.GOTO, x_m, y_m, robot_health)
+        elif planned_robot.health is not robot_health:  # most frames: every robot ok, no copy
+            planned_robot = planned_robot._replace(health=robot_health)
+        out.append(planned_robot)
     plan = Plan(mode, kicker, tuple(out), (time.perf_counter_ns() - start_ns) / 1000.0, notes)
     told = {r.id: r for r in out}
     next_memory = PlannerMemory(mode, kicker, watches, world.t_ns, told, roles)
     if inspect:
         planned = world if reallocated is None else _with_roles(world, reallocated)
-        return PlanResult(plan, next_memory, inspect_fields(planned, params, memory))
+        return PlanResult(plan, next_memory, inspect_fields(planned, params, memory, inspect))
     return PlanResult(plan, next_memory, None)
+
+
+def fields_as_planned(
+    world: WorldState, params: Params, memory: PlannerMemory | None = None
+) -> Inspection:
+    """The working fields exactly as ``plan_step`` inspected them for this world and the memory
+    going into it (the kicker, the hand-out order and the reallocated roles included), by the
+    reference: what a replay or a recorder shows for a tick planned without inspection."""
+    fields = plan_step(world, params, memory, use_fast=False, inspect=True).fields
+    return Inspection(None, None) if fields is None else fields
 
 
 def _with_roles(world: WorldState, roles: Mapping[int, Role]) -> WorldState:
@@ -212,14 +233,22 @@ def _in_order(world: WorldState, plans: dict[int, RobotPlan]) -> tuple[RobotPlan
 
 
 def inspect_fields(
-    world: WorldState, params: Params, memory: PlannerMemory | None = None
+    world: WorldState,
+    params: Params,
+    memory: PlannerMemory | None = None,
+    wanted: Wanted = True,
 ) -> Inspection:
-    """All four working fields for every field robot, attack and defence both, by the
-    reference, with the contribution of every element. The kicker and the hand-out order are
-    the plan's (from ``memory``, as ``plan_step`` decides them); the kicker's own "go to" fields
-    are those it would have with every other robot placed."""
-    if world.ball is None:
+    """The working fields ``wanted`` names (True: all four for every field robot, attack and
+    defence both), by the reference, with the contribution of every element. The kicker and the
+    hand-out order are the plan's (from ``memory``, as ``plan_step`` decides them); the kicker's
+    own "go to" fields are those it would have with every other robot placed.
+
+    Each field costs tens of microseconds, so only what someone looks at is computed: the team
+    fields when asked, and a mode's "go to" fields (handed out in turn, so one robot's needs the
+    others' before it) only when one of that kind is asked."""
+    if world.ball is None or not wanted:
         return Inspection(None, None)
+    kinds = None if wanted is True or isinstance(wanted, bool) else {kind for kind, _ in wanted}
     memory = memory or _NO_MEMORY
     ball = (world.ball.x_m, world.ball.y_m)
     spec = world.field
@@ -232,7 +261,12 @@ def inspect_fields(
     placed = first_placed(ball, goalie_plan_, kicker)
     attack: dict[int, WorkingField] = {}
     defend: dict[int, WorkingField] = {}
-    for mode, out in ((Mode.ATTACK, attack), (Mode.DEFEND, defend)):
+    for mode, out, kind in (
+        (Mode.ATTACK, attack, "attack_goto"),
+        (Mode.DEFEND, defend, "defend_goto"),
+    ):
+        if kinds is not None and kind not in kinds:
+            continue
         targets, fields = support_targets(world, ball, params, kicker, mode, placed)
         out.update(fields)
         if kicker is not None:
@@ -243,11 +277,16 @@ def inspect_fields(
                 out[kicker] = attack_goto_field(world, ball, kicker_robot, params, everyone)
             else:
                 out[kicker] = defend_goto_field(world, kicker_robot, params, everyone)
+    asked = kinds is None or "action_selection" in kinds
+
+    def _has(fields: dict[int, WorkingField], kind: str, robot_id: int) -> bool:
+        return robot_id in fields and (isinstance(wanted, bool) or (kind, robot_id) in wanted)
+
     return Inspection(
-        action_selection=action_selection_field(spec, ball),
-        kick_to=kick_to_field(world, ball, params),
-        attack_goto={r.id: attack[r.id] for r in field_robots if r.id in attack},
-        defend_goto={r.id: defend[r.id] for r in field_robots if r.id in defend},
+        action_selection=action_selection_field(spec, ball) if asked else None,
+        kick_to=kick_to_field(world, ball, params) if kinds is None or "kick_to" in kinds else None,
+        attack_goto={r.id: attack[r.id] for r in field_robots if _has(attack, "attack_goto", r.id)},
+        defend_goto={r.id: defend[r.id] for r in field_robots if _has(defend, "defend_goto", r.id)},
     )
 
 
@@ -273,7 +312,7 @@ class Planner:
         self.memory = PlannerMemory()
         self.last_fields: Inspection | None = None
 
-    def step(self, world: WorldState, *, inspect: bool = False) -> Plan:
+    def step(self, world: WorldState, *, inspect: Wanted = False) -> Plan:
         result = plan_step(world, self.params, self.memory, use_fast=self.use_fast, inspect=inspect)
         self.memory = result.memory
         self.last_fields = result.fields

@@ -71,11 +71,12 @@ def run_with_failures(
     it never was) and whether it was. Failures that never came (no defence after their time)
     are left out."""
     pending = [_Pending(f) for f in failures]
-    frame_steps = match.config.frame_every_steps
+    frames = match.frames_seen
     while match.referee.clock_s < until_s - 1e-9:
         match.step()
-        if match.step_index % frame_steps != 1 % frame_steps or match.last_plan is None:
+        if match.frames_seen == frames or match.last_plan is None:
             continue
+        frames = match.frames_seen
         now_s = match.referee.clock_s
         for p in pending:
             if p.robot < 0 and now_s >= p.failure.at_s:

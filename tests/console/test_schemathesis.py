@@ -18,16 +18,19 @@ from server.console.app import create_app
 from server.console.settings import ConsoleSettings
 from tests.console.servers import TOKEN, ServerThread
 
-pytestmark = pytest.mark.slow
+# Every operation gets 160 cases: on a loaded 2-core machine the whole run passes 300 s.
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 EXAMPLES = {schemathesis.GenerationMode.POSITIVE: 80, schemathesis.GenerationMode.NEGATIVE: 80}
 
 
+@pytest.mark.timeout(900)  # 160 cases for each of some 30 operations, on a shared machine
 def test_no_input_makes_the_server_fail(tmp_path: Path) -> None:
     console_settings = ConsoleSettings(
         token=TOKEN,
         record=None,
         presets=tmp_path / "presets",
         calibrations=tmp_path / "calibrations",
+        tuning=tmp_path / "tuning",
     )
     app = create_app(console_settings)
     ran: list[tuple[str, int]] = []

@@ -36,14 +36,14 @@ def test_serve_says_what_it_does_while_it_starts_and_names_the_flag_for_a_taken_
             text=True,
             timeout=60,
         )
-        code, _, err = server.terminate()
+        said = server.said
+        code, _, _ = server.terminate()
     assert again.returncode == 2
     lines = again.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in again.stderr
     assert f"port {server.port}" in lines[0] and "--port N" in lines[0]
     assert 'make run ARGS="--port N"' in lines[0]
     # Before its link it said where it starts, what it waits for, and when it was ready.
-    said = err.splitlines()
     assert any(f"starting on 127.0.0.1:{server.port}" in line for line in said)
     assert any("planner's kernels" in line for line in said)
     assert any(re.search(r"ready in \d+\.\d s", line) for line in said)

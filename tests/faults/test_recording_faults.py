@@ -18,7 +18,7 @@ from mcap.reader import make_reader
 from mcap.records import Chunk, MessageIndex
 from mcap.stream_reader import StreamReader
 
-from server.recordings import RecordingError, recover
+from server.recording.catalogue import RecordingError, recover
 from tests.console.servers import ServeProcess
 from tests.faults.battery import FaultRecorder, count
 

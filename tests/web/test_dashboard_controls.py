@@ -160,6 +160,7 @@ def test_a_layer_with_no_data_for_its_robot_says_so(
     home = dashboard.http.get("/api/state").json()["world"]["home"]
     goalie = next(r["id"] for r in home if r["role"] == "goalie")
     key = f"defend_goto/{goalie}"  # the goalie has no defend field: it guards the goal
+    page.get_by_text("Overlays", exact=True).click()  # its tab (the saved layout may show another)
     page.get_by_test_id("overlay-kind").select_option("defend_goto")
     page.get_by_test_id("overlay-robot").select_option(str(goalie))
     page.get_by_test_id("overlay-add").click()

@@ -78,7 +78,9 @@ def test_every_weight_control_is_reachable_and_changes_the_server(
             assert box is not None
             page.mouse.click(box["x"] + box["width"] * (0.8 if low_half else 0.2), hit["y"])
             shown = float(slider.input_value())
-            assert abs(shown - before) > step, f"{name}: the click did not move the slider"
+            # At least a step (a switch such as reallocation has only its two ends).
+            moved = abs(shown - before) >= step * 0.99
+            assert moved, f"{name}: the click did not move the slider"
             got = wait_value(dashboard, name, shown, step)
             assert abs(got - shown) <= step * 0.51, (name, got, shown)
             # The number box: a typed value reaches the server.

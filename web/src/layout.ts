@@ -77,6 +77,11 @@ class Layout {
     this.buildDock();
   }
 
+  /** Bring a panel to the front of its group (a column shows every panel already). */
+  show(id: string): void {
+    this.dock?.getPanel(id)?.api.setActive();
+  }
+
   added(def: PanelDef): void {
     if (this.mode === "dock" && this.dock) {
       if (!this.dock.getPanel(def.id)) this.addDocked(def);
@@ -178,12 +183,12 @@ class Layout {
 let layout: Layout | null = null;
 
 /** Start arranging the registered panels inside ``root`` (dockview from its classic bundle). */
-export function startLayout(root: HTMLElement): { reset(): void; mode(): LayoutMode | null } {
+export function startLayout(root: HTMLElement): { reset(): void; show(id: string): void; mode(): LayoutMode | null } {
   const lib = (globalThis as unknown as Record<string, DockviewModule | undefined>)["dockview-core"];
   if (!lib) throw new Error("the layout library (dockview-core) did not load");
   const current = new Layout(root, lib);
   layout = current;
   current.apply();
   window.addEventListener("resize", () => current.apply());
-  return { reset: () => current.reset(), mode: () => current.mode };
+  return { reset: () => current.reset(), show: (id) => current.show(id), mode: () => current.mode };
 }

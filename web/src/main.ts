@@ -15,10 +15,12 @@ import { Overlays, buildPicker } from "./overlays.js";
 import { ParamsPanel, Presets } from "./params.js";
 import { Probe } from "./probe.js";
 import type { FrameBody, Grid, Hello, ParamSpec } from "./protocol.js";
+import { mountReplay } from "./replay/panel.js";
 import { RobotsPanel } from "./robots.js";
 import { bindShortcuts } from "./shortcuts.js";
-import { type ConnectionState, LiveStream } from "./stream.js";
-import type { DashboardInfo } from "./wire.gen.js";
+import { type ConnectionState, LIVE_PATH, LiveStream } from "./stream.js";
+import { mountTune } from "./tune.js";
+import type { DashboardInfo, Health, ReplayHello } from "./wire.gen.js";
 
 /** The core panels; other modules (replay, tune) add theirs with registerPanel too. */
 function registerCorePanels(): void {
@@ -31,6 +33,8 @@ function registerCorePanels(): void {
   registerPanel({ id: "overlays", title: "Overlays", element: body("overlays"), place: { near: "field", direction: "below" }, height_px: 250 });
   registerPanel({ id: "robots", title: "Robots", element: body("robots"), place: { near: "overlays", direction: "within" }, phoneOrder: 2 });
   registerPanel({ id: "probe", title: "Probe", element: body("probe"), place: { near: "overlays", direction: "right" }, width_px: 300 });
+  registerPanel({ id: "replay", title: "Replay", element: body("replay"), place: { near: "overlays", direction: "within" }, phoneOrder: 4 });
+  registerPanel({ id: "tune", title: "Tune", element: body("tune"), place: { near: "log", direction: "within" } });
 }
 
 const api = new Api(takeToken());
@@ -76,14 +80,30 @@ const controls = new MatchControls(api);
 const presets = new Presets(api, $("preset-select") as HTMLSelectElement, (p: ParamSpec[]) => panel.update(p, true));
 const probe = new Probe(api, $("probe"));
 const robots = new RobotsPanel();
+let review = false;
 const stream = new LiveStream({
   hello: (h) => {
     const first = hello === null;
     hello = h;
     if (first) setUp(h);
+    if ("replay" in h) replay.onHello(h as ReplayHello);
   },
   frame: onFrame,
   connection: setConnection,
+  replay: (status) => replay.onStatus(status),
+});
+// Replay feeds this page's one renderer: its stream sends the live frames' format.
+const replay = mountReplay($("replay"), {
+  api,
+  streamFrom: (path) => {
+    if (path !== null) layout.show("replay"); // a replay's controls in front while it plays
+    stream.switchTo(path ?? (review ? null : LIVE_PATH));
+  },
+  send: (message) => stream.send(message),
+  fieldCanvas: () => painter?.canvas ?? null,
+  toCanvasPx: (x_m, y_m) => (painter ? toCanvas(painter.view, x_m, y_m) : null),
+  live: () => !review,
+  feedback,
 });
 
 function setConnection(text: string, state: ConnectionState): void {
@@ -128,7 +148,8 @@ function onFrame(body: FrameBody, grids: Map<string, Grid>): void {
       }
     }
   }
-  if (body.events?.some((e) => e.kind === "params")) void panel.poll();
+  replay.onFrame(body);
+  if (body.events?.some((e) => e.kind === "params") && stream.path === LIVE_PATH) void panel.poll();
   if (body.events?.some((e) => e.kind === "reset")) {
     resettingSinceMs = performance.now();
     painter?.trail.splice(0); // the old ball's trail is of the match that was reset
@@ -267,7 +288,18 @@ async function start(): Promise<void> {
   } catch (error) {
     feedback(`could not read the dashboard settings: ${String(error)}`, false);
   }
-  stream.connect();
+  try {
+    review = (await api.get<Health>("/api/health")).mode === "review";
+  } catch {
+    review = false;
+  }
+  document.body.dataset["mode"] = review ? "review" : "live";
+  if (review) layout.show("replay"); // reviewing recordings: the list is what the page is for
+  mountTune($("tune"), api);
+  if (!replay.openFromUrl()) {
+    if (review) stream.switchTo(null);
+    else stream.connect();
+  }
   void panel.poll();
   void pollHealth(api);
   window.setInterval(() => void panel.poll(), 1000);

@@ -21,6 +21,8 @@ export class ParamsPanel {
   private rev = 0;
   private enabled = false;
   private polling = false;
+  /** Changes sent by this page: a poll answered across one is stale. */
+  private sent = 0;
   private undo: Record<string, number> | null = null;
 
   constructor(
@@ -95,6 +97,7 @@ export class ParamsPanel {
       return;
     }
     try {
+      this.sent++;
       const out = await this.api.send<ParamsOut>("PUT", "/api/params", { [name]: value });
       this.clearRefusals(); // an older refusal no longer describes what the server holds
       this.update(out.params, true);
@@ -187,6 +190,7 @@ export class ParamsPanel {
   async poll(): Promise<void> {
     if (this.polling) return;
     this.polling = true;
+    const sent = this.sent;
     try {
       const log = await this.api.get<ParamsLog>(`/api/params/log?since=${this.rev}`);
       if (log.entries.length > 0 || log.rev < this.rev) {
@@ -194,7 +198,8 @@ export class ParamsPanel {
         while (this.logList.children.length > 100) this.logList.lastElementChild?.remove();
         this.rev = log.rev;
         const params = await this.api.get<ParamsOut>("/api/params");
-        this.update(params.params);
+        // A change sent meanwhile is newer than this answer: its own reply shows it.
+        if (sent === this.sent) this.update(params.params);
       }
     } catch {
       // the connection line reports an unreachable console

@@ -37,13 +37,17 @@ export type RobotHealth = "ok" | "suspect" | "locked" | "failed" | "kick_ineffec
  */
 export interface Wire {
   ApplyIn: ApplyIn;
+  BookmarkIn: BookmarkIn;
   CalibrationInfo: CalibrationInfo;
   CalibrationSaved: CalibrationSaved;
   ControlOut: ControlOut;
   DashboardInfo: DashboardInfo;
+  Event: Event;
+  EventsOut: EventsOut;
   FailureIn: FailureIn;
   FieldDetail: FieldDetail;
   FrameBody: FrameBody;
+  FrameOut: FrameOut;
   Health: Health;
   Hello: Hello;
   HomographyIn: HomographyIn;
@@ -54,16 +58,23 @@ export interface Wire {
   ParamsUpdate: ParamsUpdate;
   PresetSaved: PresetSaved;
   Presets: Presets;
-  Recordings: Recordings;
+  RecordingsOut: RecordingsOut;
+  ReplayHello: ReplayHello;
+  ReplayStatus: ReplayStatus;
   ResetIn: ResetIn;
   SamplesIn: SamplesIn;
   SamplesOut: SamplesOut;
   SaveIn: SaveIn;
+  SeriesOut: SeriesOut;
   Session: Session;
   State: State;
   StreamError: StreamError;
   Subscribe: Subscribe;
   Subscribed: Subscribed;
+  TuneIn: TuneIn;
+  TuneStatus: TuneStatus;
+  WhatIfIn: WhatIfIn;
+  WhatIfOut: WhatIfOut;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
@@ -73,6 +84,14 @@ export interface ApplyIn {
   calibration: {
     [k: string]: unknown;
   };
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "BookmarkIn".
+ */
+export interface BookmarkIn {
+  t_ns: number;
+  label?: string;
 }
 /**
  * The calibration in use, its colour classes, the field's preset points, saved files.
@@ -209,6 +228,22 @@ export interface DashboardInfo {
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Event".
+ */
+export interface Event {
+  t_ns: number;
+  kind: string;
+  detail: string;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "EventsOut".
+ */
+export interface EventsOut {
+  events: Event[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
  * via the `definition` "FailureIn".
  */
 export interface FailureIn {
@@ -333,13 +368,45 @@ export interface FrameSim {
   holding: boolean;
 }
 /**
+ * The newest recorded tick at or before a time.
+ *
  * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "Event".
+ * via the `definition` "FrameOut".
  */
-export interface Event {
+export interface FrameOut {
   t_ns: number;
-  kind: string;
-  detail: string;
+  seq: number;
+  world: WorldSnapshot;
+  plan: PlanSnapshot | null;
+  params: {
+    [k: string]: number;
+  };
+  state: RunState;
+  events: Event[];
+}
+/**
+ * The Plan object of DESIGN.md §3 (``server.snapshot.plan_to_dict``).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "PlanSnapshot".
+ */
+export interface PlanSnapshot {
+  mode: Mode;
+  kicker: number | null;
+  robots: RobotPlanSnapshot[];
+  elapsed_us: number;
+  notes?: string[] | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "RobotPlanSnapshot".
+ */
+export interface RobotPlanSnapshot {
+  id: number;
+  role: Role;
+  command: Command;
+  target: Point;
+  health: RobotHealth;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
@@ -359,9 +426,23 @@ export interface Health {
   loop_alive: boolean;
   loop_errors: number;
   recording: string | null;
+  recorder?: RecorderHealth | null;
+  alarms?: string[];
+  mode?: "live" | "review";
   uptime_s: number;
   stream_clients: number;
   stream_lagging: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "RecorderHealth".
+ */
+export interface RecorderHealth {
+  status: "recording" | "failed" | "closed";
+  path: string | null;
+  written: number;
+  dropped: number;
+  alarm: string | null;
 }
 /**
  * The first WebSocket message (text): what the frames that follow describe.
@@ -650,21 +731,72 @@ export interface Presets {
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "Recordings".
+ * via the `definition` "RecordingsOut".
  */
-export interface Recordings {
+export interface RecordingsOut {
+  recordings: RecordingOut[];
   recording: boolean;
   current: string | null;
-  files: Recording[];
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "Recording".
+ * via the `definition` "RecordingOut".
  */
-export interface Recording {
+export interface RecordingOut {
   name: string;
-  bytes: number;
-  complete: boolean;
+  start_ns: number | null;
+  end_ns: number | null;
+  duration_s: number;
+  size_bytes: number;
+  finished: boolean;
+  status: "finished" | "recovered" | "unfinished" | "damaged";
+  reason: string | null;
+  started_utc: string | null;
+  version: string | null;
+  current: boolean;
+  score: Score;
+  events: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "Score".
+ */
+export interface Score {
+  for: number;
+  against: number;
+}
+/**
+ * The first message of ``/ws/replay``: the live hello, and the recording's span.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ReplayHello".
+ */
+export interface ReplayHello {
+  type: "hello";
+  protocol: number;
+  field: FieldInfo;
+  params: ParamSpecOut[];
+  fields: FieldCatalogue;
+  frame_format: string;
+  replay: ReplayStatus;
+}
+/**
+ * Server to client on ``/ws/replay`` (text): where the cursor is and how it moves; the
+ * answer to every op.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "ReplayStatus".
+ */
+export interface ReplayStatus {
+  type: "replay";
+  t_ns: number;
+  start_ns: number;
+  end_ns: number;
+  playing: boolean;
+  speed: number;
+  skip_stopped: boolean;
+  ended: boolean;
+  name: string | null;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
@@ -716,6 +848,17 @@ export interface SaveIn {
   name: string;
 }
 /**
+ * What the replay plots show, a row per tick (thinned evenly to at most 2000 rows).
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "SeriesOut".
+ */
+export interface SeriesOut {
+  columns: string[];
+  rows: (number | string | null)[][];
+  every: number;
+}
+/**
  * This interface was referenced by `Wire`'s JSON-Schema
  * via the `definition` "Session".
  */
@@ -755,30 +898,6 @@ export interface StateWorld {
   home: HomeSnapshot[];
   opponents: Point[];
   t_ns: number;
-}
-/**
- * The Plan object of DESIGN.md §3 (``server.snapshot.plan_to_dict``).
- *
- * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "PlanSnapshot".
- */
-export interface PlanSnapshot {
-  mode: Mode;
-  kicker: number | null;
-  robots: RobotPlanSnapshot[];
-  elapsed_us: number;
-  notes?: string[] | null;
-}
-/**
- * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "RobotPlanSnapshot".
- */
-export interface RobotPlanSnapshot {
-  id: number;
-  role: Role;
-  command: Command;
-  target: Point;
-  health: RobotHealth;
 }
 /**
  * This interface was referenced by `Wire`'s JSON-Schema
@@ -833,4 +952,132 @@ export interface Subscribed {
   rejected: {
     [k: string]: string;
   };
+}
+/**
+ * ``POST /api/tune``: a tune on the console's machine, with ``maps-console tune``'s options.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneIn".
+ */
+export interface TuneIn {
+  params?: string | null;
+  budget?: number;
+  sessions_per_trial?: number;
+  minutes?: number;
+  /**
+   * @minItems 1
+   */
+  opponents?: [
+    "stationary" | "stationary-wall" | "stationary-spread" | "none" | "chaser",
+    ...("stationary" | "stationary-wall" | "stationary-spread" | "none" | "chaser")[]
+  ];
+  objective?: "goal-diff" | "goals-for" | "goals-against";
+  sampler?: "tpe" | "random";
+  seed?: number;
+  holdout?: number;
+  top?: number;
+  workers?: number | null;
+  preset?: string;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneStatus".
+ */
+export interface TuneStatus {
+  state: "idle" | "running" | "done" | "stopped" | "failed";
+  budget: number | null;
+  done: number;
+  trials: TuneTrial[];
+  best: TuneBest | null;
+  preset: string | null;
+  error: string | null;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneTrial".
+ */
+export interface TuneTrial {
+  trial: number;
+  state: "complete" | "failed";
+  objective: number | null;
+  params: {
+    [k: string]: number;
+  };
+  per_opponent: {
+    [k: string]: number;
+  } | null;
+  error: string | null;
+  attempts: number;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneBest".
+ */
+export interface TuneBest {
+  trial: number;
+  objective: number;
+  train_objective: number;
+  params: {
+    [k: string]: number;
+  };
+  vs_defaults: TuneVsDefaults;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneVsDefaults".
+ */
+export interface TuneVsDefaults {
+  diff: number;
+  se: number;
+  beats: boolean;
+}
+/**
+ * One moment (``t_ns``), a range (``from_ns``, ``to_ns``) or, with neither, the whole
+ * recording, re-planned with ``params`` on top of the weights in force at each tick.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "WhatIfIn".
+ */
+export interface WhatIfIn {
+  t_ns?: number | null;
+  from_ns?: number | null;
+  to_ns?: number | null;
+  params?: {
+    [k: string]: number;
+  };
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "WhatIfOut".
+ */
+export interface WhatIfOut {
+  frames: WhatIfFrame[];
+  frames_planned: number;
+  frames_changed: number;
+  changed_fraction: number;
+  per_robot: {
+    [k: string]: RobotChanges;
+  };
+  truncated: boolean;
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "WhatIfFrame".
+ */
+export interface WhatIfFrame {
+  t_ns: number;
+  seq: number;
+  recorded: PlanSnapshot;
+  replanned: PlanSnapshot;
+  changed: boolean;
+  changed_robots: number[];
+}
+/**
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "RobotChanges".
+ */
+export interface RobotChanges {
+  planned: number;
+  changed: number;
+  changed_fraction: number;
 }

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from server.console.routes import api, calibration, dashboard, live, match, pages
+from server.console.routes import api, calibration, dashboard, live, match, pages, recordings, tune
 
 ROUTERS: tuple[APIRouter, ...] = (
     api.router,
@@ -12,6 +12,8 @@ ROUTERS: tuple[APIRouter, ...] = (
     match.router,
     calibration.router,
     live.router,
+    recordings.router,
+    tune.router,
     pages.router,
 )
 """Every router of the app, in the order it includes them (the wire types are built from these)."""

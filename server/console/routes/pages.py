@@ -1,5 +1,5 @@
-"""The dashboard's pages and files (web/): ``/``, ``/calibrate``, ``/docs`` (Swagger UI), the
-compiled scripts in web/dist and the few packages they use from web/node_modules (no CDN: the
+"""The dashboard's pages and files (web/): ``/``, ``/calibrate``, ``/tune``, ``/docs`` (Swagger UI),
+the compiled scripts in web/dist and the few packages they use from web/node_modules (no CDN: the
 pages work offline at a venue)."""
 
 from __future__ import annotations
@@ -54,6 +54,11 @@ def docs() -> HTMLResponse:
         swagger_css_url=f"{assets}/swagger-ui.css",
         swagger_favicon_url=f"{assets}/favicon-32x32.png",
     )
+
+
+@router.get("/tune")
+def tune() -> FileResponse:
+    return _file(WEB_DIR / "tune.html")
 
 
 @router.get("/web/{name:path}")
