@@ -82,6 +82,9 @@ class MatchLoop(MatchControl):
         self.last_error: str | None = None
         self.params_changed = ParamLog()
         self._last_halt_ns: int | None = None
+        self._look_once = False
+        """Capture one frame even while paused (after a reset): the viewers see the new
+        kick-off instead of the match before it."""
         self._recent: deque[LoopEvent] = deque(maxlen=EVENTS_KEPT)
         self._tick_events: list[LoopEvent] = []
 
@@ -162,7 +165,9 @@ class MatchLoop(MatchControl):
         self.run_pending()
         seeing = self.seeing
         t0 = time.perf_counter_ns()
-        frame = None if self.state is RunState.PAUSED else seeing.capture(start_ns)
+        paused = self.state is RunState.PAUSED and not self._look_once
+        self._look_once = False
+        frame = None if paused else seeing.capture(start_ns)
         t1 = time.perf_counter_ns()
         result = seeing.see(frame, start_ns) if frame is not None else seeing.last_result
         t2 = time.perf_counter_ns()

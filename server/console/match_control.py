@@ -25,6 +25,7 @@ class MatchControl(Ticker):
     state: RunState
     coordination: bool
     _last_halt_ns: int | None
+    _look_once: bool
 
     def _event(self, kind: str, detail: str = "") -> None:
         """Log an event of this tick (the loop keeps them)."""
@@ -50,6 +51,7 @@ class MatchControl(Ticker):
         if self.sim is not None:
             self.sim.reset(seed)
         self.seeing.restart(None if self.sim is None else self.sim.truth())
+        self._look_once = True  # one frame even if paused: the viewers see the new kick-off
         self._event("reset", "" if seed is None else f"seed {seed}")
 
     def set_opponents(self, preset: str) -> None:
@@ -57,6 +59,7 @@ class MatchControl(Ticker):
         sim.set_opponents(preset)
         self.planner.reset()
         self.seeing.restart(sim.truth())
+        self._look_once = True
         self._event("opponents", preset)
 
     def set_speed(self, speed: float) -> None:

@@ -145,6 +145,7 @@ class Seeing:
             self.pipeline.tracker.reset()
         else:
             self.pipeline.tracker = Tracker(world, params=self.pipeline.tracker.params)
+        self.last_result = None  # of the match before: a paused loop would keep showing it
         self.gate.restart()
 
     def use(self, pipeline: VisionPipeline) -> None:

@@ -220,3 +220,38 @@ def test_docs_and_page(client: TestClient) -> None:
     assert page.status_code == 200 and 'data-testid="field-canvas"' in page.text
     assert client.get("/web/dashboard.css").status_code == 200
     assert client.get("/web/secrets.txt").status_code == 404
+
+
+def test_a_reset_while_paused_shows_the_new_kick_off(
+    client: TestClient, auth: dict[str, str]
+) -> None:
+    """Paused, the loop reads no camera; a reset still shows its kick-off, not the old match."""
+    loop = client.app.state.console.loop  # type: ignore[attr-defined]
+
+    def seen() -> dict[int, tuple[float, float]]:
+        home = client.get("/api/state").json()["world"]["home"]
+        return {r["id"]: (r["x"], r["y"]) for r in home}
+
+    client.post("/api/match/start", headers=auth)
+    time.sleep(1.5)  # the robots leave their kick-off places
+    try:
+        assert client.post("/api/match/pause", headers=auth).json()["state"] == "paused"
+        time.sleep(0.2)
+        before = seen()
+        assert client.post("/api/match/reset", headers=auth).status_code == 200
+        truth = {r.id: (r.x_m, r.y_m) for r in loop.sim.truth().home}
+        moved = max(abs(before[i][0] - x) + abs(before[i][1] - y) for i, (x, y) in truth.items())
+        assert moved > 0.05  # the kick-off differs from where the match had gone
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline:
+            after = seen()
+            off = max(abs(after[i][0] - x) + abs(after[i][1] - y) for i, (x, y) in truth.items())
+            if off < 0.05:
+                break
+            time.sleep(0.05)
+        assert off < 0.05, (after, truth)
+        state = client.get("/api/state").json()
+        assert state["state"] == "paused" and state["sent"] is False  # still nothing sent
+        assert client.get("/api/match").json()["sim"]["paused"] is True
+    finally:
+        client.post("/api/match/start", headers=auth)

@@ -82,30 +82,32 @@ def test_halt_and_pause_draw_their_banners_and_no_live_commands(
     assert errors == []
 
 
-def test_a_reset_while_paused_draws_no_old_robots_and_health_stays_calm(
+def test_a_reset_while_paused_draws_the_new_kick_off_and_health_stays_calm(
     dashboard: Dashboard, open_page: Opener, artifacts: Path
 ) -> None:
     page, errors = open_live(open_page, dashboard)
     drawn = count(page)  # our robots (yellow, like the home goal's line), the opponents (blue)
     assert drawn["yellow"] > 1000 and drawn["blue"] > 1000
     try:
+        page.wait_for_timeout(1500)  # the robots leave their kick-off places
         assert dashboard.http.post("/api/match/pause").status_code == 200
         page.wait_for_function("window.__maps.state() === 'paused'")
         assert dashboard.http.post("/api/match/reset").status_code == 200
         page.wait_for_function("window.__maps.state() === 'resetting'", timeout=5_000)
-        page.wait_for_timeout(1500)  # vision stays stale while the simulator is paused
+        # Still paused, the page comes back to paused with the kick-off (the simulator's truth)
+        # where it draws our robots, and says nothing is wrong with vision.
+        page.wait_for_function("window.__maps.state() === 'paused'", timeout=5_000)
         expect(page.get_by_test_id("vision-status")).to_have_attribute("data-ok", "true")
-        if page.evaluate("window.__maps.state()") == "resetting":
-            shown = count(page)
-            # Not the match before the reset: the goal's line is all that is left in yellow.
-            assert shown["yellow"] < drawn["yellow"] * 0.4 and shown["blue"] < drawn["blue"] * 0.2
-            band = count(page, top_band(page))
-            assert band["resetting"] > band["total"] * 0.4
-        else:  # vision has seen the new kick-off: what is drawn is the simulator's truth
-            seen = dashboard.http.get("/api/state").json()["world"]["home"]
-            truth = dashboard.console.loop.sim.truth().home  # type: ignore[union-attr]
-            for robot, real in zip(sorted(seen, key=lambda r: r["id"]), truth, strict=True):
-                assert abs(robot["x"] - real.x_m) + abs(robot["y"] - real.y_m) < 0.1
+        truth = dashboard.console.loop.sim.truth().home  # type: ignore[union-attr]
+        shown = count(page)
+        assert shown["yellow"] > drawn["yellow"] * 0.6 and shown["blue"] > drawn["blue"] * 0.6
+        for real in truth:
+            page.wait_for_function(
+                f"(() => {{ const p = window.__maps.robotPoint({real.id}), q ="
+                f" window.__maps.pagePoint({real.x_m}, {real.y_m});"
+                " return p && q && Math.hypot(p[0] - q[0], p[1] - q[1]) < 4; })()",
+                timeout=5_000,
+            )
         page.screenshot(path=str(artifacts / "dashboard-reset-while-paused.png"))
         assert dashboard.http.post("/api/match/start").status_code == 200
         page.wait_for_function("window.__maps.state() === 'running'", timeout=10_000)

@@ -118,12 +118,14 @@ function setConnection(text: string, state: ConnectionState): void {
   dirty = true;
 }
 
-/** A reset shows as resetting until vision sees the new kick-off (or 5 s pass, unless paused). */
+/** A reset shows as resetting until vision sees the new kick-off (or 5 s pass). Paused, the
+ * console looks once at the new kick-off and vision cannot turn fresh until Start: that one
+ * frame is the kick-off, drawn as paused. */
 function resetting(now: number): boolean {
   if (resettingSinceMs === null) return false;
-  // Paused, the simulator renders no new frame, so vision stays stale until Start: keep saying so.
-  const waiting = frame !== null && frame.state === "paused" && frame.vision.stale;
-  if ((now - resettingSinceMs > 5000 && !waiting) || (frame && !frame.vision.stale && now - resettingSinceMs > 300)) resettingSinceMs = null;
+  const age = now - resettingSinceMs;
+  const seen = frame !== null && (!frame.vision.stale || frame.state === "paused");
+  if (age > 5000 || (seen && age > 300)) resettingSinceMs = null;
   return resettingSinceMs !== null;
 }
 
