@@ -20,6 +20,7 @@ export interface Layer {
 const ROBOT_RADIUS_M = 0.075;
 const BALL_RADIUS_M = 0.0214;
 const TRAIL = 45;
+const TRAIL_COLOUR = "rgb(255,150,40)";
 const CONTOUR_LEVELS = 10;
 const OTHER_LEVELS = 5;
 /** Contour paths by grid (and level count), shared by the main view and the small ones. */
@@ -49,6 +50,7 @@ export class FieldPainter {
   readonly canvas: HTMLCanvasElement;
   private ctx: CanvasRenderingContext2D;
   private readonly cells = document.createElement("canvas");
+  private image: ImageData | null = null;
   private readonly backdrop: HTMLCanvasElement;
   private readonly gridIds = new WeakMap<Grid, number>();
   private nextGridId = 0;
@@ -60,14 +62,14 @@ export class FieldPainter {
   field: FieldSpec;
   trail: [number, number][] = [];
 
-  /** ``backdrop``: a canvas under ``canvas`` (the same box) for the pitch and the layers, which
-   * change at most LAYERS_HZ times a second; ``canvas`` then holds only the play, redrawn every
-   * frame over a transparent background, and the browser stacks the two. Without one, the
-   * painter draws everything into ``canvas``. */
-  constructor(canvas: HTMLCanvasElement, field: FieldSpec, backdrop: HTMLCanvasElement | null = null) {
+  /** ``layered``: the pitch and the layers, which change at most LAYERS_HZ times a second, are
+   * painted into an offscreen backdrop and copied into ``canvas`` under the play each frame (one
+   * opaque blit is cheaper than the compositor blending a second full-size canvas with alpha on
+   * a machine without a GPU). Without it the painter draws everything into ``canvas``. */
+  constructor(canvas: HTMLCanvasElement, field: FieldSpec, layered = false) {
     this.canvas = canvas;
-    this.backdrop = backdrop ?? canvas;
-    const ctx = canvas.getContext("2d", { alpha: backdrop !== null });
+    this.backdrop = layered ? document.createElement("canvas") : canvas;
+    const ctx = canvas.getContext("2d", { alpha: false });
     if (!ctx) throw new Error("this browser has no 2D canvas");
     this.ctx = ctx;
     this.field = field;
@@ -109,9 +111,9 @@ export class FieldPainter {
     if (this.trail.length > TRAIL) this.trail.shift();
   }
 
-  /** The main view (with a backdrop canvas): the pitch and the layers into the backdrop, at
-   * most LAYERS_HZ times a second (at once when the view or the layers change), and the play
-   * and the probe's cell into the canvas over it. */
+  /** The main view (layered): the pitch and the layers into the backdrop, at most LAYERS_HZ
+   * times a second (at once when the view or the layers change), then the backdrop, the play
+   * and the probe's cell into the canvas. */
   draw(frame: FrameBody | null, layers: Layer[], active: string | null, probe: [number, number] | null, state: FieldState): void {
     const now = performance.now();
     const key = this.layersKey(layers, active);
@@ -122,7 +124,7 @@ export class FieldPainter {
       this.cachedMs = now;
     }
     this.ctx.setTransform(1, 0, 0, 1, 0, 0);
-    this.ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
+    if (this.backdrop !== this.canvas) this.ctx.drawImage(this.backdrop, 0, 0);
     if (probe) this.drawProbe(probe);
     if (frame) this.drawPlay(frame, state);
   }
@@ -263,7 +265,9 @@ export class FieldPainter {
     }
     const cctx = this.cells.getContext("2d");
     if (!cctx) return;
-    const image = cctx.createImageData(nx, ny);
+    // One image per grid size, reused: a new one per heat map would be garbage 10 times a second.
+    if (this.image?.width !== nx || this.image.height !== ny) this.image = cctx.createImageData(nx, ny);
+    const image = this.image;
     const scale = 255 / (hi - lo || 1);
     const data = image.data;
     for (let iy = 0; iy < ny; iy++) {
@@ -375,13 +379,21 @@ export class FieldPainter {
       }
       ctx.globalAlpha = 1;
     }
+    // One colour and globalAlpha: a new rgba() string per dot would be parsed every frame.
+    ctx.fillStyle = TRAIL_COLOUR;
+    const dot = Math.max(1.5, this.px(BALL_RADIUS_M) * 0.6);
     this.trail.forEach(([bx, by], i) => {
       const [x, y] = toCanvas(this.view, bx / 1000, by / 1000);
-      ctx.fillStyle = `rgba(255,150,40,${(0.5 * (i + 1)) / this.trail.length})`;
+      ctx.globalAlpha = (0.5 * (i + 1)) / this.trail.length;
       ctx.beginPath();
-      ctx.arc(x, y, Math.max(1.5, this.px(BALL_RADIUS_M) * 0.6), 0, 2 * Math.PI);
+      ctx.arc(x, y, dot, 0, 2 * Math.PI);
       ctx.fill();
     });
+    ctx.globalAlpha = 1;
+    // Every robot's label in one font, set once a frame (a font is parsed each time it is set).
+    ctx.font = `bold ${Math.round(this.robotRadius() * 0.95)}px system-ui, sans-serif`;
+    ctx.textAlign = "center";
+    ctx.textBaseline = "middle";
     world.opponents.forEach(([ox, oy], i) => this.robot(ox / 1000, oy / 1000, null, MARK.opponent, "#fff", String(i + 1), false));
     const health = robotHealth(frame);
     for (const [id, x, y, theta, role] of world.home) {
@@ -432,10 +444,7 @@ export class FieldPainter {
     }
     if (label) {
       ctx.fillStyle = ink;
-      ctx.font = `bold ${Math.round(r * 0.95)}px system-ui, sans-serif`;
-      ctx.textAlign = "center";
-      ctx.textBaseline = "middle";
-      ctx.fillText(label, x, y + 1);
+      ctx.fillText(label, x, y + 1); // in the font drawPlay set
     }
   }
 

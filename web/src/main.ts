@@ -166,7 +166,7 @@ function onFrame(body: FrameBody, grids: Map<string, Grid>): void {
 
 function setUp(h: Hello): void {
   const field: FieldSpec = h.field;
-  const view = new FieldPainter($("field") as HTMLCanvasElement, field, $("field-layers") as HTMLCanvasElement);
+  const view = new FieldPainter($("field") as HTMLCanvasElement, field, true);
   painter = view;
   const layers = new Overlays($("layers"), field);
   overlays = layers;
