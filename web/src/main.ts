@@ -34,7 +34,7 @@ function registerCorePanels(): void {
   registerPanel({ id: "robots", title: "Robots", element: body("robots"), place: { near: "overlays", direction: "within" }, phoneOrder: 2 });
   registerPanel({ id: "probe", title: "Probe", element: body("probe"), place: { near: "overlays", direction: "right" }, width_px: 300 });
   registerPanel({ id: "replay", title: "Replay", element: body("replay"), place: { near: "overlays", direction: "within" }, phoneOrder: 4 });
-  registerPanel({ id: "tune", title: "Tune", element: body("tune"), place: { near: "log", direction: "within" } });
+  registerPanel({ id: "tune", title: "Tune", element: body("tune"), place: { near: "weights", direction: "within" } });
 }
 
 const api = new Api(takeToken());
