@@ -21,7 +21,9 @@ export class ParamsPanel {
   private rev = 0;
   private enabled = false;
   private polling = false;
-  /** Changes sent by this page: a poll answered across one is stale. */
+  /** Changes this page has in flight, and how many it has finished: a poll answered across
+   * one may hold the value from before it. */
+  private inflight = 0;
   private sent = 0;
   private undo: Record<string, number> | null = null;
 
@@ -97,8 +99,11 @@ export class ParamsPanel {
       return;
     }
     try {
-      this.sent++;
-      const out = await this.api.send<ParamsOut>("PUT", "/api/params", { [name]: value });
+      this.inflight++;
+      const out = await this.api.send<ParamsOut>("PUT", "/api/params", { [name]: value }).finally(() => {
+        this.inflight--;
+        this.sent++;
+      });
       this.clearRefusals(); // an older refusal no longer describes what the server holds
       this.update(out.params, true);
       feedback(`${name} = ${value} (applies on the next tick)`, true);
@@ -199,7 +204,7 @@ export class ParamsPanel {
         this.rev = log.rev;
         const params = await this.api.get<ParamsOut>("/api/params");
         // A change sent meanwhile is newer than this answer: its own reply shows it.
-        if (sent === this.sent) this.update(params.params);
+        if (sent === this.sent && this.inflight === 0) this.update(params.params);
       }
     } catch {
       // the connection line reports an unreachable console
