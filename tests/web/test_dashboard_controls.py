@@ -84,6 +84,7 @@ def test_shortcuts_pause_start_step_the_heat_map_and_show_help(
     dashboard: Dashboard, open_page: Opener, artifacts: Path
 ) -> None:
     page, errors = open_live(open_page, dashboard)
+    page.get_by_text("Overlays", exact=True).click()  # its tab (the saved layout may show another)
     page.get_by_test_id("overlay-kind").select_option("action_selection")
     page.get_by_test_id("overlay-add").click()
     # Adding a layer does not take the heat map away from the one the operator chose.
