@@ -7,25 +7,18 @@ snapshot dicts and the grid as a list), and the loop's own rate with no clients.
 
 from __future__ import annotations
 
-import contextlib
 import json
-import socket
 import statistics
 import subprocess
 import sys
-import threading
 import time
-from collections.abc import Iterator
 
 import numpy as np
-import uvicorn
-from fastapi import FastAPI
 
 from server.benchmarks.harness import Case, median_us
-from server.console.app import create_app
+from server.benchmarks.live import live_console, loop_hz
 from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
-from server.console.settings import ConsoleSettings
 from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import Tick
 from server.console.timings import StageTimings
@@ -123,30 +116,9 @@ def _frame_to_radio_p99_us(
     return float(statistics.median(p99s)), float(statistics.median(p50s))
 
 
-@contextlib.contextmanager
-def _served() -> Iterator[tuple[FastAPI, int]]:
-    """A real console on an ephemeral port of 127.0.0.1, warmed up (JIT, first frames)."""
-    # No viser view: it would print its banner into the JSON on stdout.
-    app = create_app(ConsoleSettings(token="bench-token-0123", record=None, viser_port=-1))
-    sock = socket.socket()
-    sock.bind(("127.0.0.1", 0))
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
-    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]})
-    thread.start()
-    try:
-        while not server.started:
-            time.sleep(0.02)
-        time.sleep(1.0)
-        yield app, sock.getsockname()[1]
-    finally:
-        server.should_exit = True
-        thread.join(10)
-        sock.close()
-
-
 def _loop_rate(seconds: float, clients: int) -> float:
     """The live loop's rate (Hz) on a real server while ``clients`` viewers read the stream."""
-    with _served() as (app, port):
+    with live_console() as (port, loop):
         viewers = None
         if clients:
             url = f"ws://127.0.0.1:{port}/ws/live"
@@ -155,10 +127,7 @@ def _loop_rate(seconds: float, clients: int) -> float:
                 [sys.executable, "-c", _CLIENTS_SCRIPT, url, str(clients), str(seconds + 2)]
             )
             time.sleep(1.0)
-        loop: MatchLoop = app.state.console.loop
-        start_seq, start = loop.seq, time.monotonic()
-        time.sleep(seconds)
-        rate = float((loop.seq - start_seq) / (time.monotonic() - start))
+        rate = loop_hz(loop, seconds)
         if viewers is not None:
             viewers.wait(30)
         return rate
@@ -167,8 +136,7 @@ def _loop_rate(seconds: float, clients: int) -> float:
 def _plan_p50_with_subscribers(seconds: float, viewers: int) -> tuple[float, int]:
     """The plan stage's p50 (us) on a real server while ``viewers`` viewers, in another process,
     each hold 8 field subscriptions (every kind, every robot); and how many the stream took."""
-    with _served() as (app, port):
-        loop: MatchLoop = app.state.console.loop
+    with live_console() as (port, loop):
         latest = loop.latest
         assert latest is not None
         ids = [r.id for r in latest.world.home if r.role is not Role.GOALIE][:3]

@@ -82,6 +82,9 @@ def create_app(
         "match control. Routes that change the match need `Authorization: Bearer <token>`.",
         lifespan=lifespan,
         max_body_size=settings.max_body_bytes,
+        # /docs is served from local assets by routes/pages.py; ReDoc would need a CDN.
+        docs_url=None,
+        redoc_url=None,
     )
     app.state.token = settings.token
     app.state.allowed_origins = settings.allowed_origins

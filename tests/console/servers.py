@@ -66,10 +66,15 @@ class ServeProcess:
         self.port = 0
         self.token = ""
         self.first_line = ""
+        self.said: list[str] = []
 
     def __enter__(self) -> ServeProcess:
         assert self.process.stdout is not None
+        # The start-up's progress lines come first, then the link.
         line = self.process.stdout.readline()
+        while line and not line.startswith("MAPS Console:"):
+            self.said.append(line.rstrip("\n"))
+            line = self.process.stdout.readline()
         match = URL_LINE.search(line)
         if match is None:
             self.process.kill()

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Body, HTTPException, Request, status
 
 from server.console import schemas, views
-from server.console.routes.deps import Authorised, ConsoleDep, get_console, in_loop
+from server.console.routes.deps import Authorised, Client, ConsoleDep, get_console, in_loop
 
 router = APIRouter(prefix="/api")
 
@@ -38,17 +38,19 @@ def get_params(console: ConsoleDep) -> schemas.ParamsOut:
 @router.put("/params", tags=["params"], dependencies=Authorised)
 async def put_params(
     console: ConsoleDep,
+    client: Client,
     update: schemas.ParamsUpdate = Body(...),  # type: ignore[valid-type]  # noqa: B008
 ) -> schemas.ParamsOut:
     """A partial update ``{name: value}``: all or nothing, applied on the next tick."""
     changes: dict[str, float] = update.model_dump(exclude_unset=True)  # type: ignore[attr-defined]
-    return await _update(console, changes, "api")
+    return await _update(console, changes, client)
 
 
 @router.post("/params/reset", tags=["params"], dependencies=Authorised)
-async def reset_params(console: ConsoleDep) -> schemas.ParamsOut:
+async def reset_params(console: ConsoleDep, client: Client) -> schemas.ParamsOut:
     """Every parameter back to its default."""
-    return await _update(console, {}, "reset", from_defaults=True)
+    by = "reset" if client == "api" else f"{client} reset"
+    return await _update(console, {}, by, from_defaults=True)
 
 
 async def _update(

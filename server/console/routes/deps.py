@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import Callable
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any, Literal, TypeVar
 
 from fastapi import Depends, HTTPException, Request, status
 
@@ -24,6 +24,29 @@ def get_console(request: Request) -> Console:
 
 ConsoleDep = Annotated[Console, Depends(get_console)]
 Authorised = [Depends(require_token)]
+
+ClientName = Literal["api", "dashboard"]
+CLIENT_HEADER = "X-Maps-Client"
+_CLIENTS: dict[str, ClientName] = {"api": "api", "dashboard": "dashboard"}
+
+
+def client_name(request: Request) -> ClientName:
+    """Who a change is by, as the change log records it: the dashboard says so in the
+    ``X-Maps-Client`` header; a bare API call is ``api``. Any other value is a 422 naming the
+    header. (Read from the request, not declared: the header is not an input of the route.)"""
+    given = request.headers.get(CLIENT_HEADER)
+    if given is None:
+        return "api"
+    client = _CLIENTS.get(given.strip().lower())
+    if client is None:
+        raise HTTPException(
+            status.HTTP_422_UNPROCESSABLE_CONTENT,
+            f"{CLIENT_HEADER}: {given[:40]!r} is not a client (api or dashboard)",
+        )
+    return client
+
+
+Client = Annotated[ClientName, Depends(client_name)]
 
 
 async def in_loop(console: Console, fn: Callable[[], T]) -> T:
