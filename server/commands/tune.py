@@ -23,6 +23,7 @@ from tqdm import tqdm
 from server.console.presets import PresetError, PresetStore
 from server.errors import UserError
 from server.sim.opponents import LAYOUTS
+from server.sim.profile import PROFILE_NAMES
 from server.tune.backends import Backend, BackendError, LocalPool, OnLost, RayPool
 from server.tune.journal import JournalError
 from server.tune.objective import OBJECTIVES
@@ -60,7 +61,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--objective",
         choices=list(OBJECTIVES),
         default="goal-diff",
-        help="per 5 minutes, locks and free balls breaking ties (default goal-diff)",
+        help="goals per 5 minutes, or result (won 1, drawn 0, lost -1 per session, which a "
+        "run of kick-off goals cannot swing); locks and free balls break ties "
+        "(default goal-diff)",
+    )
+    parser.add_argument(
+        "--profile",
+        choices=PROFILE_NAMES,
+        default="modern",
+        help="the simulator's robots every session plays with (default modern)",
     )
     parser.add_argument("--sampler", choices=SAMPLERS, default="tpe", help="Optuna's sampler")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sampler and sessions")
@@ -136,6 +145,7 @@ def build_config(args: argparse.Namespace) -> TuneConfig:
         holdout=args.holdout,
         top=args.top,
         window=args.window or max(4, workers),
+        profile=args.profile,
     )
 
 

@@ -1,7 +1,8 @@
 """Named parameter presets: JSON files in one folder, saved and loaded from the dashboard.
 
 A preset is ``{"name": ..., "params": {name: value}}`` holding only the values that differ
-from the defaults; loading one checks every value against the planner's schema first.
+from the defaults (a tune's preset adds ``"tuned"``: what it was tuned on and how it scored);
+loading one checks every value against the planner's schema first.
 """
 
 from __future__ import annotations
@@ -46,9 +47,13 @@ class PresetStore:
             if p.name.endswith(SUFFIX) and p.is_file() and NAME.match(p.name[: -len(SUFFIX)])
         )
 
-    def save(self, name: str, params: Params) -> Path:
+    def save(self, name: str, params: Params, tuned: dict[str, Any] | None = None) -> Path:
+        """Write the preset; ``tuned`` records how a tune found it (its simulator profile,
+        objective and held-out verdict). Loading reads only ``params``."""
         path = self.folder / (check_name(name) + SUFFIX)
-        body = {"name": name, "params": params.changed()}
+        body: dict[str, Any] = {"name": name, "params": params.changed()}
+        if tuned is not None:
+            body["tuned"] = tuned
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             partial = path.with_suffix(".json.tmp")

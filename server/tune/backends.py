@@ -19,7 +19,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
-from server.tune.jobs import Job, run_job
+from server.tune.jobs import Job, run_job, warm_up
 
 MAX_ATTEMPTS = 3
 
@@ -46,9 +46,12 @@ class Backend(Protocol):
     def close(self, *, kill: bool = False) -> None: ...
 
 
-def _ignore_sigint() -> None:
+def _init_worker() -> None:
     # Ctrl-C reaches the whole process group: the driver handles it and ends the workers.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # Load the planner's compiled kernels once per process, before its first job, so no trial's
+    # time includes them (a worker lives for the whole run: this is paid once per slot).
+    warm_up()
 
 
 class LocalPool:
@@ -68,7 +71,7 @@ class LocalPool:
     def _executor(self, slot: int) -> ProcessPoolExecutor:
         executor = self._executors[slot]
         if executor is None:
-            executor = ProcessPoolExecutor(1, mp_context=self._context, initializer=_ignore_sigint)
+            executor = ProcessPoolExecutor(1, mp_context=self._context, initializer=_init_worker)
             self._executors[slot] = executor
         return executor
 

@@ -10,10 +10,11 @@ from __future__ import annotations
 import os
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from server.maps.params import DEFAULT_PARAMS
+from server.sim.profile import PROFILES
 from server.sim.session import SessionConfig, run_session
 
 
@@ -26,8 +27,9 @@ class Job:
     opponents: tuple[str, ...]
     seeds: tuple[int, ...]
     minutes: float
-    session_options: dict[str, Any] = field(default_factory=dict)
-    """Further SessionConfig fields passed through unchanged (a robot profile, say)."""
+    profile: str = "modern"
+    """The simulator's robot profile (``server.sim.profile.PROFILES``), by name so a job stays a
+    plain value."""
 
     @property
     def sessions(self) -> int:
@@ -36,6 +38,11 @@ class Job:
     @property
     def simulated_minutes(self) -> float:
         return self.sessions * self.minutes
+
+
+def warm_up() -> None:
+    """Play a session of a few simulated seconds: every compiled kernel a job needs is loaded."""
+    run_job(Job("warm-up", {}, ("chaser",), (0,), 0.05))
 
 
 def run_job(job: Job) -> dict[str, Any]:
@@ -47,6 +54,7 @@ def run_job(job: Job) -> dict[str, Any]:
     start = time.perf_counter()
     try:
         params = DEFAULT_PARAMS.updated(job.params)
+        profile = PROFILES[job.profile]
         sessions = []
         for opponents in job.opponents:
             for seed in job.seeds:
@@ -55,7 +63,7 @@ def run_job(job: Job) -> dict[str, Any]:
                     minutes=job.minutes,
                     seed=seed,
                     params=params,
-                    **job.session_options,
+                    profile=profile,
                 )
                 sessions.append({"opponents": opponents, **run_session(config)})
     except Exception as error:

@@ -45,44 +45,70 @@ def format_summary(summary: dict[str, Any], dims: tuple[Dimension, ...]) -> str:
     failed = [t for t in summary["trials"] if t["state"] == "failed"]
     for t in failed:
         lines.append(f"trial {t['trial']} failed: {t.get('error')}")
-    defaults = summary["defaults"]
     lines.append("")
-    lines.append(
-        f"defaults: objective {_cell(defaults['objective'])} (training seeds), "
-        f"{_cell(defaults['holdout_objective'])} (held-out seeds)"
-    )
-    held_header = ["trial", "train", "held-out", "vs defaults", "se", "beyond noise"]
-    held_rows = []
-    for e in summary["holdout"]:
-        vs = e.get("vs_defaults") or {}
-        held_rows.append(
-            [
-                str(e["trial"]),
-                _cell(e["train_objective"]),
-                _cell(e["objective"]),
-                _cell(vs.get("diff")),
-                _cell(vs.get("se")),
-                "yes" if vs.get("beats") else "no",
-            ]
-        )
-    lines += _table(held_header, held_rows)
-    best = summary.get("best")
-    lines.append("")
-    if best is None:
-        lines.append("no trial finished: no best weights")
-    else:
-        vs = best["vs_defaults"]
-        verdict = "beats the defaults beyond the noise" if vs["beats"] else "within the noise"
-        lines.append(
-            f"best: trial {best['trial']}, held-out objective {_cell(best['objective'])}, "
-            f"{_cell(vs['diff'])} ± {_cell(vs['se'])} vs defaults ({verdict})"
-        )
-        lines.append("  " + ", ".join(f"{k}={v:g}" for k, v in best["params"].items()))
+    lines += _holdout_lines(summary)
     if summary.get("preset"):
         lines.append(f"preset: {summary['preset']}")
     if summary.get("plot"):
         lines.append(f"plot: {summary['plot']}")
     return "\n".join(lines)
+
+
+def _interval(ci: dict[str, Any] | None) -> str:
+    if not ci or ci.get("ci_low") is None:
+        return "-"
+    return f"[{ci['ci_low']:.3f}, {ci['ci_high']:.3f}]"
+
+
+def _holdout_lines(summary: dict[str, Any]) -> list[str]:
+    """The held-out re-scores: each arm's mean and 95 % interval, the paired difference from
+    the defaults with its interval, and the verdict, so the winner is seen not to be luck."""
+    config = summary.get("config") or {}
+    seeds = summary.get("holdout_seeds") or []
+    opponents = config.get("opponents") or []
+    defaults = summary["defaults"]
+    lines = [
+        f"held-out: {len(seeds)} seeds ({_span(seeds)}) x {len(opponents) or '?'} oppositions, "
+        f"objective {config.get('objective', '?')}, profile {config.get('profile', 'modern')}; "
+        "the defaults and each re-scored trial play the same sessions",
+        f"defaults: training {_cell(defaults['objective'])}, held-out "
+        f"{_cell(defaults['holdout_objective'])} {_interval(defaults.get('holdout_ci'))}",
+    ]
+    header = ["trial", "train", "held-out", "95% interval", "vs defaults", "se", "interval"]
+    rows = []
+    for e in summary["holdout"]:
+        vs = e.get("vs_defaults") or {}
+        rows.append(
+            [
+                str(e["trial"]),
+                _cell(e["train_objective"]),
+                _cell(e["objective"]),
+                _interval(e.get("holdout_ci")),
+                _cell(vs.get("diff")),
+                _cell(vs.get("se")),
+                _interval(vs) + (" beyond noise" if vs.get("beats") else " within noise"),
+            ]
+        )
+    lines += _table(header, rows)
+    best = summary.get("best")
+    lines.append("")
+    if best is None:
+        lines.append("no trial finished: no best weights")
+        return lines
+    vs = best["vs_defaults"]
+    verdict = "beats the defaults beyond the noise" if vs["beats"] else "within the noise"
+    lines.append(
+        f"best: trial {best['trial']}, held-out {_cell(best['objective'])} against the "
+        f"defaults' {_cell(defaults['holdout_objective'])}: {_cell(vs['diff'])} ± "
+        f"{_cell(vs.get('z', 2.0) * vs['se'])} (paired, {vs.get('sessions', '?')} sessions, "
+        f"interval {_interval(vs)}): {verdict}"
+    )
+    lines.append("  " + ", ".join(f"{k}={v:g}" for k, v in best["params"].items()))
+    return lines
+
+
+def _span(seeds: list[int]) -> str:
+    return f"{seeds[0]}..{seeds[-1]}" if seeds else "none"
 
 
 def plot(summary: dict[str, Any], dims: tuple[Dimension, ...], path: Path) -> Path:

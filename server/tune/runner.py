@@ -63,12 +63,32 @@ def execute(
     summary["preset"] = None
     best = summary["best"]
     if best is not None:
-        saved = presets.save(preset, DEFAULT_PARAMS.updated(best["params"]))
+        saved = presets.save(
+            preset, DEFAULT_PARAMS.updated(best["params"]), tuned=provenance(config, summary)
+        )
         summary["preset"] = str(saved.resolve())
     summary["plot"] = str(plot(summary, config.dims, out.with_suffix(".png")).resolve())
     summary["out"] = str(out.resolve())
     summary["config"] = config.describe()
     return contract_order(summary)
+
+
+def provenance(config: TuneConfig, summary: dict[str, Any]) -> dict[str, Any]:
+    """What the preset file records of its tune: the simulator profile and sessions it was
+    tuned on, and the held-out verdict against the defaults."""
+    best = summary["best"]
+    return {
+        "profile": config.profile,
+        "objective": config.objective,
+        "opponents": list(config.opponents),
+        "minutes": config.minutes,
+        "seed": config.seed,
+        "trial": best["trial"],
+        "holdout_seeds": summary["holdout_seeds"],
+        "holdout_objective": best["objective"],
+        "defaults_holdout_objective": summary["defaults"]["holdout_objective"],
+        "vs_defaults": best["vs_defaults"],
+    }
 
 
 def contract_order(summary: dict[str, Any]) -> dict[str, Any]:

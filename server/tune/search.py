@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from decimal import Decimal
 from typing import Any
 
@@ -45,7 +45,8 @@ class TuneConfig:
     """How many of the best trials the held-out seeds re-score."""
     window: int = 4
     """Trials in flight at once (and so asked before the latest results are known)."""
-    session_options: dict[str, Any] = field(default_factory=dict)
+    profile: str = "modern"
+    """The simulator's robot profile every session plays in (``server.sim.profile``)."""
 
     @property
     def train_seeds(self) -> tuple[int, ...]:
@@ -69,11 +70,11 @@ class TuneConfig:
             "holdout": self.holdout,
             "top": self.top,
             "window": self.window,
-            "session_options": self.session_options,
+            "profile": self.profile,
         }
 
     def job(self, key: str, params: dict[str, float], seeds: tuple[int, ...]) -> Job:
-        return Job(key, params, self.opponents, seeds, self.minutes, self.session_options)
+        return Job(key, params, self.opponents, seeds, self.minutes, self.profile)
 
 
 def _sampler(config: TuneConfig) -> optuna.samplers.BaseSampler:
@@ -190,6 +191,7 @@ class Tuner:
         for trial in ranked:
             self._start(config.job(f"holdout-{_number(trial)}", trial["params"], seeds))
         base = self._wait_for("holdout-defaults", None)
+        z = obj.margin(len(ranked))
         rescored = []
         for trial in ranked:
             held = self._wait_for(f"holdout-{_number(trial)}", None)
@@ -197,8 +199,11 @@ class Tuner:
             if held["state"] == "complete" and base["state"] == "complete":
                 entry["objective"] = held["objective"]
                 entry["per_opponent"] = held["per_opponent"]
+                entry["holdout_ci"] = obj.mean_ci(
+                    config.objective, held["sessions"], config.minutes
+                )
                 entry["vs_defaults"] = obj.paired(
-                    config.objective, held["sessions"], base["sessions"], config.minutes
+                    config.objective, held["sessions"], base["sessions"], config.minutes, z
                 )
             else:
                 entry["objective"] = None
@@ -215,8 +220,12 @@ class Tuner:
             "defaults": {
                 "objective": defaults.get("objective"),
                 "holdout_objective": base.get("objective"),
+                "holdout_ci": obj.mean_ci(config.objective, base["sessions"], config.minutes)
+                if base["state"] == "complete"
+                else None,
                 "per_opponent": base.get("per_opponent"),
             },
+            "holdout_seeds": list(seeds),
             "holdout": rescored,
             "best": best,
             "events": self.journal.events,
