@@ -1,4 +1,5 @@
-"""``maps-console recordings {list,info,recover}``: the match recordings on disk (DESIGN.md §7)."""
+"""``maps-console recordings {list,info,recover,whatif}``: the match recordings on disk
+(DESIGN.md §7), and the A/B of two weight sets re-planning one of them."""
 
 from __future__ import annotations
 
@@ -6,8 +7,12 @@ import argparse
 import json
 from pathlib import Path
 
+from server.console.presets import PresetError, PresetStore
 from server.errors import UserError
+from server.maps.params import DEFAULT_PARAMS
+from server.recording import whatif
 from server.recording.catalogue import RecordingError, RecordingInfo, info, list_recordings, recover
+from server.recording.reader import RecordingReader
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,6 +29,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     fix.add_argument("path", help="the .mcap.part file (it is kept as it is)")
     fix.add_argument("--output", help="where to write (default: the name without .part)")
     fix.add_argument("--json", action="store_true", help="print JSON")
+    ab = actions.add_parser(
+        "whatif", help="A/B two weight sets: re-plan a recording with each, count the differences"
+    )
+    ab.add_argument("path", help="a .mcap file")
+    ab.add_argument("--preset", required=True, help="B: a saved preset (a tune's best, say)")
+    ab.add_argument(
+        "--against",
+        default="defaults",
+        help="A: 'defaults', 'recorded' (the weights the match was played with) or a preset "
+        "(default defaults)",
+    )
+    ab.add_argument("--presets", type=Path, default=Path("presets"), help="the preset folder")
+    ab.add_argument("--json", action="store_true", help="print JSON")
 
 
 def _line(rec: RecordingInfo) -> str:
@@ -34,6 +52,42 @@ def _line(rec: RecordingInfo) -> str:
         f"{rec.size_bytes / 1e6:7.2f} MB"
     )
     return line if rec.newer_version is None else f"{line}  ({rec.newer_version})"
+
+
+def _weights(store: PresetStore, name: str) -> dict[str, float]:
+    """The overrides that re-plan with ``name``'s weights ('recorded': none)."""
+    if name == "recorded":
+        return {}
+    if name == "defaults":
+        return DEFAULT_PARAMS.as_dict()
+    try:
+        return store.load(name).as_dict()
+    except PresetError as error:
+        raise UserError(str(error)) from None
+
+
+def _whatif(args: argparse.Namespace) -> int:
+    store = PresetStore(args.presets)
+    a, b = _weights(store, args.against), _weights(store, args.preset)
+    path = Path(args.path)
+    if not path.is_file():
+        raise UserError(f"{path}: no such recording")
+    with RecordingReader(path) as reader:
+        result = whatif.compare(reader.plans(), reader.params_at, a, b)
+    result = {"a": args.against, "b": args.preset, **result}
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    planned = result["frames_planned"]
+    print(f"{args.preset} (B) against {args.against} (A), {planned} planned frames")
+    print(f"  decisions differ in {result['frames_differ']} ({result['differ_fraction']:.1%})")
+    print(
+        f"  departing from the recording: A {result['a_departs_fraction']:.1%}, "
+        f"B {result['b_departs_fraction']:.1%}"
+    )
+    for rid, robot in result["per_robot"].items():
+        print(f"  robot {rid}: differs in {robot['differ']} of {robot['planned']}")
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -54,6 +108,8 @@ def run(args: argparse.Namespace) -> int:
                     print(f"  {topic:20s} {count:8d}")
                 if rec.problem:
                     print(f"  note: {rec.problem}")
+        elif args.action == "whatif":
+            return _whatif(args)
         else:
             rec = recover(Path(args.path), None if args.output is None else Path(args.output))
             if args.json:

@@ -8,7 +8,7 @@ robot's decision is its command and its target; any difference counts as a chang
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -46,6 +46,21 @@ class WhatIf:
     per_robot_changed: dict[int, int] = field(default_factory=dict)
     truncated: bool = False
 
+    def count(self, recorded: Plan, changed: list[int]) -> None:
+        self.planned += 1
+        for robot in recorded.robots:
+            self.per_robot_planned[robot.id] = self.per_robot_planned.get(robot.id, 0) + 1
+        for rid in changed:
+            self.per_robot_changed[rid] = self.per_robot_changed.get(rid, 0) + 1
+        if changed:
+            self.changed += 1
+
+    def keep(self, frame: dict[str, Any]) -> None:
+        if len(self.frames) < FRAMES_KEPT:
+            self.frames.append(frame)
+        else:
+            self.truncated = True
+
     def as_dict(self) -> dict[str, Any]:
         return {
             "frames": self.frames,
@@ -71,6 +86,28 @@ def planned(rec: TickRecord) -> PlanRecord | None:
     return PlanRecord(rec.seq, rec.t_ns, rec.world, rec.plan)
 
 
+def _replanned(
+    ticks: Iterable[PlanRecord], params_at: Any, overrides: Sequence[dict[str, float]]
+) -> Iterator[tuple[PlanRecord, Plan, list[Plan]]]:
+    """Each tick MAPS planned: the recorded plan and its re-plan under each set of overrides
+    (on top of the weights in force at that tick), from what the planner knew then."""
+    weights: dict[tuple[int, int], Params] = {}
+    for rec in ticks:
+        if not rec.plan.get("coordination", True):
+            continue  # the control arm planned this tick, not MAPS
+        rev = int(rec.plan.get("params_rev", 0))
+        world = records.world_from_body(rec.world["world"])
+        recorded = records.plan_from_body(rec.plan["plan"])
+        replans = []
+        for i, override in enumerate(overrides):
+            params = weights.get((rev, i))
+            if params is None:
+                params = weights[rev, i] = params_at(rev).updated(override)
+            memory = records.memory_from_body(rec.plan.get("memory"))
+            replans.append(plan_step(world, params, memory).plan)
+        yield rec, recorded, replans
+
+
 def replan(
     ticks: Iterable[PlanRecord],
     params_at: Any,
@@ -83,38 +120,62 @@ def replan(
     ``keep_all`` keeps every frame in the answer (a single moment), otherwise only changed ones.
     """
     out = WhatIf()
-    weights: dict[int, Params] = {}
-    for rec in ticks:
-        if not rec.plan.get("coordination", True):
-            continue  # the control arm planned this tick, not MAPS
-        rev = int(rec.plan.get("params_rev", 0))
-        params = weights.get(rev)
-        if params is None:
-            params = weights[rev] = params_at(rev).updated(overrides)
-        world = records.world_from_body(rec.world["world"])
-        recorded = records.plan_from_body(rec.plan["plan"])
-        memory = records.memory_from_body(rec.plan.get("memory"))
-        replanned = plan_step(world, params, memory).plan
+    for rec, recorded, (replanned,) in _replanned(ticks, params_at, [overrides]):
         changed = changed_robots(recorded, replanned)
-        out.planned += 1
-        for robot in recorded.robots:
-            out.per_robot_planned[robot.id] = out.per_robot_planned.get(robot.id, 0) + 1
-        for rid in changed:
-            out.per_robot_changed[rid] = out.per_robot_changed.get(rid, 0) + 1
-        if changed:
-            out.changed += 1
+        out.count(recorded, changed)
         if keep_all or changed:
-            if len(out.frames) < FRAMES_KEPT:
-                out.frames.append(
-                    {
-                        "t_ns": rec.t_ns,
-                        "seq": rec.seq,
-                        "recorded": plan_to_dict(recorded),
-                        "replanned": plan_to_dict(replanned),
-                        "changed": bool(changed),
-                        "changed_robots": changed,
-                    }
-                )
-            else:
-                out.truncated = True
+            out.keep(
+                {
+                    "t_ns": rec.t_ns,
+                    "seq": rec.seq,
+                    "recorded": plan_to_dict(recorded),
+                    "replanned": plan_to_dict(replanned),
+                    "changed": bool(changed),
+                    "changed_robots": changed,
+                }
+            )
     return out
+
+
+def compare(
+    ticks: Iterable[PlanRecord], params_at: Any, a: dict[str, float], b: dict[str, float]
+) -> dict[str, Any]:
+    """An A/B of two weight sets over a recording: every tick re-planned with ``a`` and with
+    ``b`` (each on top of the weights in force), how often their decisions differ (overall and
+    by robot, the frames where they do), and how often each departs from what was recorded."""
+    between = WhatIf()
+    departs = [0, 0]
+    for rec, recorded, (plan_a, plan_b) in _replanned(ticks, params_at, [a, b]):
+        differ = changed_robots(plan_a, plan_b)
+        between.count(recorded, differ)
+        departs[0] += bool(changed_robots(recorded, plan_a))
+        departs[1] += bool(changed_robots(recorded, plan_b))
+        if differ:
+            between.keep(
+                {
+                    "t_ns": rec.t_ns,
+                    "seq": rec.seq,
+                    "a": plan_to_dict(plan_a),
+                    "b": plan_to_dict(plan_b),
+                    "differ_robots": differ,
+                }
+            )
+    counts = between.as_dict()
+    planned = between.planned
+    return {
+        "frames_planned": planned,
+        "frames_differ": between.changed,
+        "differ_fraction": counts["changed_fraction"],
+        "a_departs_fraction": departs[0] / planned if planned else 0.0,
+        "b_departs_fraction": departs[1] / planned if planned else 0.0,
+        "per_robot": {
+            rid: {
+                "planned": r["planned"],
+                "differ": r["changed"],
+                "differ_fraction": r["changed_fraction"],
+            }
+            for rid, r in counts["per_robot"].items()
+        },
+        "frames": between.frames,
+        "truncated": between.truncated,
+    }

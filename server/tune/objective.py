@@ -107,7 +107,7 @@ def paired(
     baseline: Sequence[Session],
     minutes: float,
     z: float = 2.0,
-) -> dict[str, float | int | bool | None]:
+) -> dict[str, Any]:
     """Candidate minus baseline on the same sessions: the mean, its standard error, the interval
     mean ± z se, and whether all of it is above zero (beyond the noise)."""
     keys = [(s["opponents"], s["seed"]) for s in candidate]

@@ -10,7 +10,7 @@ import pytest
 from server.cli import main
 from server.maps.params import PARAM_SPECS, Params
 from server.tune.journal import Journal, JournalError
-from server.tune.objective import paired, score
+from server.tune.objective import margin, mean_ci, paired, score
 from server.tune.space import SpaceError, parse_space
 
 
@@ -64,6 +64,29 @@ def test_a_steady_gain_beats_the_noise_and_a_coin_flip_does_not() -> None:
     assert paired("goal-diff", noisy, base, 1.0)["beats"] is False
 
 
+def test_the_result_counts_a_run_of_kick_off_goals_as_one_win() -> None:
+    run = [_session("stationary", 0, 20, 0), _session("chaser", 0, 0, 1)]
+    steady = [_session("stationary", 0, 1, 0), _session("chaser", 0, 0, 1)]
+    assert score("result", run, 1.0) == score("result", steady, 1.0) == 0.0
+    assert score("goal-diff", run, 1.0) > 10 * score("goal-diff", steady, 1.0)
+
+
+def test_the_verdict_is_an_interval_and_picking_the_best_of_three_widens_it() -> None:
+    base = [_session("chaser", s, 1, 1) for s in range(8)]
+    # Better by a goal in five sessions of eight: a mean of 0.625 goals, 3.125 per 5 minutes.
+    better = [_session("chaser", s, 2 if s < 5 else 1, 1) for s in range(8)]
+    one = paired("goal-diff", better, base, 1.0, margin(1))
+    assert one["diff"] == pytest.approx(3.125) and one["sessions"] == 8
+    assert one["ci_low"] == pytest.approx(3.125 - margin(1) * one["se"], abs=1e-3)
+    assert margin(1) == pytest.approx(1.96, abs=0.01)
+    assert margin(3) > margin(1)
+    assert one["beats"] is True and one["ci_low"] > 0
+    # Each side's own held-out score: the mean and its interval.
+    ci = mean_ci("goal-diff", better, 1.0)
+    assert ci["mean"] == pytest.approx(3.125)  # its own goal difference, base scoring 0
+    assert ci["ci_low"] < ci["mean"] < ci["ci_high"]
+
+
 def test_journal_drops_a_line_cut_short_and_refuses_another_run(tmp_path: Path) -> None:
     path = tmp_path / "run.jsonl"
     journal = Journal(path, {"seed": 1})
@@ -89,6 +112,7 @@ def test_journal_drops_a_line_cut_short_and_refuses_another_run(tmp_path: Path) 
         (["--budget", "0"], "--budget must be in [1, 10000], got 0"),
         (["--ray", "127.0.0.1:1"], "cannot reach Ray at 127.0.0.1:1"),
         (["--opponents", "robots"], "unknown opposition 'robots'"),
+        (["--profile", "rr99"], "--profile: invalid choice: 'rr99'"),
     ],
 )
 def test_bad_input_is_exit_2_and_one_line(

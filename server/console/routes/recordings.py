@@ -25,6 +25,7 @@ from fastapi import (
 from fastapi.responses import PlainTextResponse
 
 from server.console import schemas, views
+from server.console.presets import PresetError, PresetStore
 from server.console.replay import FrameSource, ReplayError, ReplaySession
 from server.console.routes.deps import Authorised
 from server.console.security import origin_allowed
@@ -136,12 +137,32 @@ async def frame(
     )
 
 
-@router.post("/api/recordings/{name}/whatif")
-async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> schemas.WhatIfOut:
-    """Re-plan the recorded worlds with ``params`` on top; with ``{}`` nothing changes."""
-    reader = _reader(library, name)
+def _preset_weights(request: Request, preset: str) -> dict[str, float]:
+    """Every weight of a saved preset (a tune's best, say), to re-plan with in place of the
+    recorded ones: 404 for no such preset, 422 for one that does not load."""
+    store: PresetStore = request.app.state.tune.presets
     try:
-        reader.params_at(0).updated(body.params)  # one clear 422 before any work
+        return store.load(preset).as_dict()
+    except PresetError as error:
+        code = 404 if "no preset" in str(error) else status.HTTP_422_UNPROCESSABLE_CONTENT
+        raise HTTPException(code, str(error)) from None
+
+
+@router.post("/api/recordings/{name}/whatif")
+async def what_if(
+    name: str,
+    body: schemas.WhatIfIn,
+    library: LibraryDep,
+    request: Request,
+    preset: Annotated[str | None, Query(max_length=40)] = None,
+) -> schemas.WhatIfOut:
+    """Re-plan the recorded worlds with ``params`` on top; with ``{}`` nothing changes. With
+    ``?preset=NAME`` the preset's weights replace the recorded ones (``params`` still on top):
+    a tuned preset A/B'd against the weights the match was played with."""
+    reader = _reader(library, name)
+    overrides = {**(_preset_weights(request, preset) if preset else {}), **body.params}
+    try:
+        reader.params_at(0).updated(overrides)  # one clear 422 before any work
     except ParamError as error:
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, f"params.{error}") from None
     if body.t_ns is not None:
@@ -149,14 +170,14 @@ async def what_if(name: str, body: schemas.WhatIfIn, library: LibraryDep) -> sch
         one = None if rec is None else whatif.planned(rec)
         ticks = [] if one is None else [one]
         result = await asyncio.to_thread(
-            whatif.replan, ticks, reader.params_at, body.params, keep_all=True
+            whatif.replan, ticks, reader.params_at, overrides, keep_all=True
         )
     else:
         lo, hi = body.from_ns, body.to_ns
         if lo is not None and hi is not None and hi < lo:
             raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, "to_ns is before from_ns")
         result = await asyncio.to_thread(
-            lambda: whatif.replan(reader.plans(lo, hi), reader.params_at, body.params)
+            lambda: whatif.replan(reader.plans(lo, hi), reader.params_at, overrides)
         )
     return schemas.WhatIfOut.model_validate(result.as_dict())
 
