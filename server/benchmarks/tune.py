@@ -31,25 +31,50 @@ def _no_loss(job: Job, attempt: int, why: str) -> None:
     raise RuntimeError(f"a worker died during the benchmark ({job.key}: {why})")
 
 
-def _drain(backend: Backend, jobs: list[Job]) -> float:
-    """Wall seconds to run every job."""
+def _drain(backend: Backend, jobs: list[Job]) -> tuple[float, float]:
+    """Wall seconds to run every job, and the CPU seconds the jobs themselves used."""
     start = time.perf_counter()
     for job in jobs:
         backend.submit(job)
+    cpu_s = 0.0
     for _ in jobs:
         _, outcome = backend.next_done()
         if "error" in outcome:
             raise RuntimeError(outcome["error"])
-    return time.perf_counter() - start
+        cpu_s += outcome.get("cpu_s", 0.0)
+    return time.perf_counter() - start, cpu_s
 
 
-def _per_minute_us(backend: Backend, jobs: int, minutes: float) -> float:
-    _drain(backend, [_job(f"warm-{i}", 0.05) for i in range(backend.slots)])
-    batch = [_job(f"job-{i}", minutes, (i,)) for i in range(jobs)]
-    return _drain(backend, batch) / (jobs * minutes) * 1e6
+class _Timing:
+    """Wall time per simulated match-minute of one backend over rounds, and the share of its
+    slots' cores its jobs were on CPU (below 1: other processes took the cores)."""
+
+    def __init__(self, backend: Backend) -> None:
+        self.backend = backend
+        self.per_minute_us: list[float] = []
+        self.core_share: list[float] = []
+        _drain(backend, [_job(f"warm-{i}", 0.05) for i in range(backend.slots)])
+
+    def round(self, number: int, jobs: int, minutes: float) -> None:
+        batch = [_job(f"r{number}-job-{i}", minutes, (i,)) for i in range(jobs)]
+        wall_s, cpu_s = _drain(self.backend, batch)
+        self.per_minute_us.append(wall_s / (jobs * minutes) * 1e6)
+        self.core_share.append(cpu_s / (wall_s * self.backend.slots))
 
 
-def _scaling_case(name: str, one_us: float, two_us: float) -> Case:
+def _alternate(one: Backend, two: Backend, rounds: int, jobs: int, minutes: float) -> list[_Timing]:
+    """The same jobs on 1 and on 2 workers, round after round in turn, so a change of the
+    machine's load over the run falls on both alike; the medians are compared."""
+    timings = [_Timing(one), _Timing(two)]
+    for number in range(rounds):
+        for timing in timings:
+            timing.round(number, jobs, minutes)
+    return timings
+
+
+def _scaling_case(name: str, one: _Timing, two: _Timing) -> Case:
+    one_us = statistics.median(one.per_minute_us)
+    two_us = statistics.median(two.per_minute_us)
     return Case(
         name=f"tune {name}: 2 workers, per simulated match-minute",
         median_us=two_us,
@@ -61,23 +86,26 @@ def _scaling_case(name: str, one_us: float, two_us: float) -> Case:
             "target_speedup": SPEEDUP_TARGET,
             "match_minutes_per_s_1": round(1e6 / one_us, 2),
             "match_minutes_per_s_2": round(1e6 / two_us, 2),
+            "rounds_speedup": [
+                round(a / b, 3) for a, b in zip(one.per_minute_us, two.per_minute_us, strict=True)
+            ],
+            "core_share_1": round(statistics.median(one.core_share), 3),
+            "core_share_2": round(statistics.median(two.core_share), 3),
             "load_average": [round(x, 2) for x in os.getloadavg()],
         },
     )
 
 
-def _local(jobs: int, minutes: float) -> Case:
-    timings = []
-    for slots in (1, 2):
-        pool = LocalPool(slots, _no_loss)
-        try:
-            timings.append(_per_minute_us(pool, jobs, minutes))
-        finally:
-            pool.close()
-    return _scaling_case("local pool", *timings)
+def _local(rounds: int, jobs: int, minutes: float) -> Case:
+    one, two = LocalPool(1, _no_loss), LocalPool(2, _no_loss)
+    try:
+        return _scaling_case("local pool", *_alternate(one, two, rounds, jobs, minutes))
+    finally:
+        one.close()
+        two.close()
 
 
-def _ray_cases(jobs: int, minutes: float, trips: int) -> list[Case]:
+def _ray_cases(rounds: int, jobs: int, minutes: float, trips: int) -> list[Case]:
     try:
         import ray  # noqa: PLC0415 (an optional extra)
     except ImportError:
@@ -87,12 +115,11 @@ def _ray_cases(jobs: int, minutes: float, trips: int) -> list[Case]:
         num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level=logging.WARNING
     )
     try:
-        timings = [
-            _per_minute_us(RayPool("local", slots, _no_loss), jobs, minutes) for slots in (1, 2)
-        ]
+        one, two = RayPool("local", 1, _no_loss), RayPool("local", 2, _no_loss)
+        timings = _alternate(one, two, rounds, jobs, minutes)
         pool = RayPool("local", 1, _no_loss)
         _drain(pool, [_job("warm", 0.05)])
-        round_trips = [_drain(pool, [_job(f"empty-{i}", minutes, ())]) for i in range(trips)]
+        round_trips = [_drain(pool, [_job(f"empty-{i}", minutes, ())])[0] for i in range(trips)]
     finally:
         ray.shutdown()
     session_s = _session_s()
@@ -119,5 +146,5 @@ def _session_s() -> float:
 
 
 def cases(quick: bool) -> list[Case]:
-    jobs, minutes, trips = (4, 0.25, 5) if quick else (8, 1.0, 20)
-    return [_local(jobs, minutes), *_ray_cases(jobs, minutes, trips)]
+    rounds, jobs, minutes, trips = (1, 4, 0.25, 5) if quick else (3, 6, 1.0, 20)
+    return [_local(rounds, jobs, minutes), *_ray_cases(rounds, jobs, minutes, trips)]

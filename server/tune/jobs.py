@@ -51,7 +51,7 @@ def run_job(job: Job) -> dict[str, Any]:
     The job's own exceptions come back as a value, so a bad parameter set fails its trial and
     nothing else; only a dead worker is left for the backend to see.
     """
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     try:
         params = DEFAULT_PARAMS.updated(job.params)
         profile = PROFILES[job.profile]
@@ -73,5 +73,6 @@ def run_job(job: Job) -> dict[str, Any]:
     return {
         "sessions": sessions,
         "elapsed_s": round(time.perf_counter() - start, 3),
+        "cpu_s": round(time.process_time() - cpu_start, 3),
         "pid": os.getpid(),
     }

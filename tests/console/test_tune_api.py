@@ -61,3 +61,31 @@ def test_one_tune_at_a_time_and_stop_ends_it(client: TestClient) -> None:
         assert time.monotonic() < deadline
         time.sleep(0.05)
     assert state == "stopped"
+
+
+def test_a_finished_tunes_preset_is_listed_and_loads_into_the_loop(client: TestClient) -> None:
+    body = {
+        **TINY,
+        "budget": 2,
+        "minutes": 0.05,
+        "opponents": ["chaser"],
+        "holdout": 2,
+        "top": 1,
+        "workers": 1,
+        "preset": "api-best",
+    }
+    assert client.post("/api/tune", json=body, headers=AUTH).status_code == 202
+    deadline = time.monotonic() + 120
+    while (status := client.get("/api/tune").json())["state"] == "running":
+        assert time.monotonic() < deadline
+        time.sleep(0.1)
+    assert status["state"] == "done", status.get("error")
+    assert status["preset"] == "api-best" and [t["trial"] for t in status["trials"]] == [0, 1]
+    best = status["best"]
+    assert best["vs_defaults"]["se"] >= 0 and isinstance(best["vs_defaults"]["beats"], bool)
+    assert "api-best" in client.get("/api/presets").json()["presets"]
+    assert client.post("/api/presets/api-best/load").status_code == 401  # the token guards it
+    loaded = client.post("/api/presets/api-best/load", headers=AUTH)
+    assert loaded.status_code == 200, loaded.text
+    values = {p["name"]: p["value"] for p in loaded.json()["params"]}
+    assert values["clear_path_height"] == best["params"]["clear_path_height"]
