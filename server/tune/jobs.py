@@ -21,7 +21,8 @@ from server.sim.session import SessionConfig, run_session
 @dataclass(frozen=True, slots=True)
 class Job:
     key: str
-    """``trial-N``, ``defaults``, ``holdout-N`` or ``holdout-defaults``: unique in a run."""
+    """``trial-N``, ``defaults``, ``holdout-N@SEED`` or ``holdout-defaults@SEED``: unique in a
+    run."""
     params: dict[str, float]
     """Overrides on the planner's defaults."""
     opponents: tuple[str, ...]

@@ -187,14 +187,14 @@ class Tuner:
         complete = [t for t in trials if t["state"] == "complete"]
         ranked = sorted(complete, key=lambda t: (-t["objective"], _number(t)))[: config.top]
         seeds = config.holdout_seeds
-        self._start(config.job("holdout-defaults", {}, seeds))
+        self._start_held("defaults", {})
         for trial in ranked:
-            self._start(config.job(f"holdout-{_number(trial)}", trial["params"], seeds))
-        base = self._wait_for("holdout-defaults", None)
+            self._start_held(str(_number(trial)), trial["params"])
+        base = self._wait_held("defaults")
         z = obj.margin(len(ranked))
         rescored = []
         for trial in ranked:
-            held = self._wait_for(f"holdout-{_number(trial)}", None)
+            held = self._wait_held(str(_number(trial)))
             entry: dict[str, Any] = {"trial": _number(trial), "train_objective": trial["objective"]}
             if held["state"] == "complete" and base["state"] == "complete":
                 entry["objective"] = held["objective"]
@@ -231,6 +231,29 @@ class Tuner:
             "events": self.journal.events,
             "resumed_trials": self.resumed,
             "simulated_minutes": self._simulated_minutes(),
+        }
+
+    # A held-out re-score is one job per held-out seed (each against every opposition), not one
+    # job of all of them: the defaults and the top trials' re-scores then share out evenly over
+    # the workers instead of leaving all but one idle while the last big job runs.
+
+    def _start_held(self, name: str, params: dict[str, float]) -> None:
+        for seed in self.config.holdout_seeds:
+            self._start(self.config.job(f"holdout-{name}@{seed}", params, (seed,)))
+
+    def _wait_held(self, name: str) -> dict[str, Any]:
+        """The re-score of ``name`` over every held-out seed, as one record."""
+        parts = [self._wait_for(f"holdout-{name}@{s}", None) for s in self.config.holdout_seeds]
+        failed = next((p for p in parts if p["state"] != "complete"), None)
+        if failed is not None:
+            return {"state": "failed", "objective": None, "error": failed.get("error")}
+        sessions = [session for part in parts for session in part["sessions"]]
+        minutes = self.config.minutes
+        return {
+            "state": "complete",
+            "objective": obj.score(self.config.objective, sessions, minutes),
+            "per_opponent": obj.per_opponent(sessions, minutes),
+            "sessions": sessions,
         }
 
     def _simulated_minutes(self) -> float:
