@@ -177,6 +177,10 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
         shadows = np.zeros((n, ny, nx), dtype=np.bool_)
         count = np.zeros((ny, nx), dtype=np.int32)
         for j in range(n):
+            if j == kicker_at:
+                # The kicker is no occluder for support robots' clear path (docs/planner.md);
+                # it is never a focal robot, so its shadow is not needed at all.
+                continue
             shadow(shadows, j, count, xs, ys, grid, bx, by, points[j, 0], points[j, 1],
                    w[W_CLEAR_PATH_RADIUS])  # fmt: skip
         fixed = base
@@ -229,8 +233,6 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
                 if attack:
                     total = total + masks[role, iy, ix]
                     hidden = count[iy, ix] - shadows[i, iy, ix]
-                    if kicker_at >= 0 and kicker_at != i:
-                        hidden -= shadows[kicker_at, iy, ix]
                     total = total + (path_height if hidden > 0 else 0.0)
                 total = total + dish * (dx * dx + dy * dy)
                 if keep:
@@ -247,12 +249,15 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
         cells[f + 1, 0], cells[f + 1, 1] = best_iy, best_ix
         tx, ty = cell_target(xs[best_ix], ys[best_iy], attack, c)
         targets[f + 1, 0], targets[f + 1, 1] = tx, ty
-        _clear(regions, boxes, p_boxes, is_placed, n_home, n if attack else n_home, i)
         placed[i, 0], placed[i, 1] = tx, ty
-        is_placed[i] = True
-        _place(p_values, p_boxes, i, xs, ys, grid, tx, ty, height, radius)
         taken[n_taken, 0], taken[n_taken, 1] = tx, ty
         n_taken += 1
+        if f + 1 == focal.shape[0]:
+            is_placed[i] = True
+            break  # the last robot: no one is left to see its region at its target
+        _clear(regions, boxes, p_boxes, is_placed, n_home, n if attack else n_home, i)
+        is_placed[i] = True
+        _place(p_values, p_boxes, i, xs, ys, grid, tx, ty, height, radius)
 
 
 @nb.njit(cache=True)

@@ -8,14 +8,15 @@ robot's decision is its command and its target; any difference counts as a chang
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
 from server.maps.params import Params
 from server.maps.planner import plan_step
 from server.recording import records
-from server.recording.reader import PlanRecord, TickRecord
+from server.recording.chunks import TickRecord
+from server.recording.reader import PlanRecord
 from server.snapshot import plan_to_dict
 from server.world import Plan
 
@@ -23,18 +24,24 @@ FRAMES_KEPT = 500
 """A range reports every changed frame up to this many (the counts cover them all)."""
 
 
-def changed_robots(recorded: Plan, replanned: Plan) -> list[int]:
+Decision = tuple[str, float, float]
+
+
+def _recorded_decisions(plan: dict[str, Any]) -> dict[int, Decision]:
+    """Each robot's recorded command and target, read from the plan's JSON (no Plan built)."""
+    return {r["id"]: (r["command"], r["target"]["x"], r["target"]["y"]) for r in plan["robots"]}
+
+
+def changed_robots(recorded: dict[int, Decision], replanned: Plan) -> list[int]:
     """Robots whose command or target differs (a robot only in one plan counts as changed)."""
-    before = {r.id: r for r in recorded.robots}
-    after = {r.id: r for r in replanned.robots}
-    out = []
-    for rid in sorted(before.keys() | after.keys()):
-        a, b = before.get(rid), after.get(rid)
-        decided = None if a is None else (a.command, a.target_x_m, a.target_y_m)
-        redecided = None if b is None else (b.command, b.target_x_m, b.target_y_m)
-        if decided is None or decided != redecided:
-            out.append(rid)
-    return out
+    after: dict[int, Decision] = {
+        r.id: (r.command.value, r.target_x_m, r.target_y_m) for r in replanned.robots
+    }
+    if after == recorded:  # nearly every tick with the recorded weights
+        return []
+    return sorted(
+        rid for rid in recorded.keys() | after.keys() if recorded.get(rid) != after.get(rid)
+    )
 
 
 @dataclass
@@ -45,21 +52,6 @@ class WhatIf:
     per_robot_planned: dict[int, int] = field(default_factory=dict)
     per_robot_changed: dict[int, int] = field(default_factory=dict)
     truncated: bool = False
-
-    def count(self, recorded: Plan, changed: list[int]) -> None:
-        self.planned += 1
-        for robot in recorded.robots:
-            self.per_robot_planned[robot.id] = self.per_robot_planned.get(robot.id, 0) + 1
-        for rid in changed:
-            self.per_robot_changed[rid] = self.per_robot_changed.get(rid, 0) + 1
-        if changed:
-            self.changed += 1
-
-    def keep(self, frame: dict[str, Any]) -> None:
-        if len(self.frames) < FRAMES_KEPT:
-            self.frames.append(frame)
-        else:
-            self.truncated = True
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -86,28 +78,6 @@ def planned(rec: TickRecord) -> PlanRecord | None:
     return PlanRecord(rec.seq, rec.t_ns, rec.world, rec.plan)
 
 
-def _replanned(
-    ticks: Iterable[PlanRecord], params_at: Any, overrides: Sequence[dict[str, float]]
-) -> Iterator[tuple[PlanRecord, Plan, list[Plan]]]:
-    """Each tick MAPS planned: the recorded plan and its re-plan under each set of overrides
-    (on top of the weights in force at that tick), from what the planner knew then."""
-    weights: dict[tuple[int, int], Params] = {}
-    for rec in ticks:
-        if not rec.plan.get("coordination", True):
-            continue  # the control arm planned this tick, not MAPS
-        rev = int(rec.plan.get("params_rev", 0))
-        world = records.world_from_body(rec.world["world"])
-        recorded = records.plan_from_body(rec.plan["plan"])
-        replans = []
-        for i, override in enumerate(overrides):
-            params = weights.get((rev, i))
-            if params is None:
-                params = weights[rev, i] = params_at(rev).updated(override)
-            memory = records.memory_from_body(rec.plan.get("memory"))
-            replans.append(plan_step(world, params, memory).plan)
-        yield rec, recorded, replans
-
-
 def replan(
     ticks: Iterable[PlanRecord],
     params_at: Any,
@@ -120,62 +90,122 @@ def replan(
     ``keep_all`` keeps every frame in the answer (a single moment), otherwise only changed ones.
     """
     out = WhatIf()
-    for rec, recorded, (replanned,) in _replanned(ticks, params_at, [overrides]):
+    weights: dict[int, Params] = {}
+    per_robot_planned = out.per_robot_planned
+    for rec in ticks:
+        if not rec.plan.get("coordination", True):
+            continue  # the control arm planned this tick, not MAPS
+        rev = int(rec.plan.get("params_rev", 0))
+        params = weights.get(rev)
+        if params is None:
+            params = weights[rev] = params_at(rev).updated(overrides)
+        world = records.world_from_body(rec.world["world"])
+        recorded = _recorded_decisions(rec.plan["plan"])
+        memory = records.memory_from_body(rec.plan.get("memory"))
+        replanned = plan_step(world, params, memory).plan
         changed = changed_robots(recorded, replanned)
-        out.count(recorded, changed)
+        out.planned += 1
+        for rid in recorded:
+            per_robot_planned[rid] = per_robot_planned.get(rid, 0) + 1
+        if changed:
+            out.changed += 1
+            for rid in changed:
+                out.per_robot_changed[rid] = out.per_robot_changed.get(rid, 0) + 1
         if keep_all or changed:
-            out.keep(
-                {
-                    "t_ns": rec.t_ns,
-                    "seq": rec.seq,
-                    "recorded": plan_to_dict(recorded),
-                    "replanned": plan_to_dict(replanned),
-                    "changed": bool(changed),
-                    "changed_robots": changed,
-                }
-            )
+            if len(out.frames) < FRAMES_KEPT:
+                out.frames.append(
+                    {
+                        "t_ns": rec.t_ns,
+                        "seq": rec.seq,
+                        "recorded": plan_to_dict(records.plan_from_body(rec.plan["plan"])),
+                        "replanned": plan_to_dict(replanned),
+                        "changed": bool(changed),
+                        "changed_robots": changed,
+                    }
+                )
+            else:
+                out.truncated = True
     return out
+
+
+def merged(parts: Iterable[WhatIf]) -> WhatIf:
+    """The answers of consecutive slices of a range as one (frames in order, at most
+    ``FRAMES_KEPT``; counts added up)."""
+    out = WhatIf()
+    for part in parts:
+        room = FRAMES_KEPT - len(out.frames)
+        out.frames.extend(part.frames[:room])
+        out.truncated = out.truncated or part.truncated or len(part.frames) > room
+        out.planned += part.planned
+        out.changed += part.changed
+        for rid, n in part.per_robot_planned.items():
+            out.per_robot_planned[rid] = out.per_robot_planned.get(rid, 0) + n
+        for rid, n in part.per_robot_changed.items():
+            out.per_robot_changed[rid] = out.per_robot_changed.get(rid, 0) + n
+    return out
+
+
+def _decisions(plan: Plan) -> dict[int, Decision]:
+    return {r.id: (r.command.value, r.target_x_m, r.target_y_m) for r in plan.robots}
 
 
 def compare(
     ticks: Iterable[PlanRecord], params_at: Any, a: dict[str, float], b: dict[str, float]
 ) -> dict[str, Any]:
-    """An A/B of two weight sets over a recording: every tick re-planned with ``a`` and with
-    ``b`` (each on top of the weights in force), how often their decisions differ (overall and
-    by robot, the frames where they do), and how often each departs from what was recorded."""
-    between = WhatIf()
-    departs = [0, 0]
-    for rec, recorded, (plan_a, plan_b) in _replanned(ticks, params_at, [a, b]):
-        differ = changed_robots(plan_a, plan_b)
-        between.count(recorded, differ)
-        departs[0] += bool(changed_robots(recorded, plan_a))
-        departs[1] += bool(changed_robots(recorded, plan_b))
+    """An A/B of two weight sets over a recording: every tick MAPS planned re-planned with ``a``
+    and with ``b`` (each on top of the weights in force), how often their decisions differ
+    (overall, by robot, and the frames where they do), and how often each departs from what was
+    recorded."""
+    weights: dict[tuple[int, str], Params] = {}
+    planned = differ_frames = 0
+    departs = {"a": 0, "b": 0}
+    per_robot: dict[int, list[int]] = {}
+    frames: list[dict[str, Any]] = []
+    truncated = False
+    for rec in ticks:
+        if not rec.plan.get("coordination", True):
+            continue  # the control arm planned this tick, not MAPS
+        rev = int(rec.plan.get("params_rev", 0))
+        world = records.world_from_body(rec.world["world"])
+        recorded = _recorded_decisions(rec.plan["plan"])
+        plans: dict[str, Plan] = {}
+        for side, overrides in (("a", a), ("b", b)):
+            params = weights.get((rev, side))
+            if params is None:
+                params = weights[rev, side] = params_at(rev).updated(overrides)
+            memory = records.memory_from_body(rec.plan.get("memory"))
+            plans[side] = plan_step(world, params, memory).plan
+            departs[side] += bool(changed_robots(recorded, plans[side]))
+        differ = changed_robots(_decisions(plans["a"]), plans["b"])
+        planned += 1
+        differ_frames += bool(differ)
+        for rid in recorded:
+            per_robot.setdefault(rid, [0, 0])[0] += 1
+        for rid in differ:
+            per_robot.setdefault(rid, [0, 0])[1] += 1
         if differ:
-            between.keep(
-                {
-                    "t_ns": rec.t_ns,
-                    "seq": rec.seq,
-                    "a": plan_to_dict(plan_a),
-                    "b": plan_to_dict(plan_b),
-                    "differ_robots": differ,
-                }
-            )
-    counts = between.as_dict()
-    planned = between.planned
+            if len(frames) < FRAMES_KEPT:
+                frames.append(
+                    {
+                        "t_ns": rec.t_ns,
+                        "seq": rec.seq,
+                        "a": plan_to_dict(plans["a"]),
+                        "b": plan_to_dict(plans["b"]),
+                        "differ_robots": differ,
+                    }
+                )
+            else:
+                truncated = True
     return {
         "frames_planned": planned,
-        "frames_differ": between.changed,
-        "differ_fraction": counts["changed_fraction"],
-        "a_departs_fraction": departs[0] / planned if planned else 0.0,
-        "b_departs_fraction": departs[1] / planned if planned else 0.0,
+        "frames_differ": differ_frames,
+        "differ_fraction": differ_frames / planned if planned else 0.0,
+        "a_departs_fraction": departs["a"] / planned if planned else 0.0,
+        "b_departs_fraction": departs["b"] / planned if planned else 0.0,
         "per_robot": {
-            rid: {
-                "planned": r["planned"],
-                "differ": r["changed"],
-                "differ_fraction": r["changed_fraction"],
-            }
-            for rid, r in counts["per_robot"].items()
+            str(rid): {"planned": n, "differ": d, "differ_fraction": d / n if n else 0.0}
+            for rid, (n, d) in sorted(per_robot.items())
         },
-        "frames": between.frames,
-        "truncated": between.truncated,
+        "frames": frames,
+        "truncated": truncated,
     }
