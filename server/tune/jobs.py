@@ -10,24 +10,27 @@ from __future__ import annotations
 import os
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from server.maps.params import DEFAULT_PARAMS
+from server.sim.profile import PROFILES
 from server.sim.session import SessionConfig, run_session
 
 
 @dataclass(frozen=True, slots=True)
 class Job:
     key: str
-    """``trial-N``, ``defaults``, ``holdout-N`` or ``holdout-defaults``: unique in a run."""
+    """``trial-N``, ``defaults``, ``holdout-N@SEED`` or ``holdout-defaults@SEED``: unique in a
+    run."""
     params: dict[str, float]
     """Overrides on the planner's defaults."""
     opponents: tuple[str, ...]
     seeds: tuple[int, ...]
     minutes: float
-    session_options: dict[str, Any] = field(default_factory=dict)
-    """Further SessionConfig fields passed through unchanged (a robot profile, say)."""
+    profile: str = "modern"
+    """The simulator's robot profile (``server.sim.profile.PROFILES``), by name so a job stays a
+    plain value."""
 
     @property
     def sessions(self) -> int:
@@ -38,15 +41,21 @@ class Job:
         return self.sessions * self.minutes
 
 
+def warm_up() -> None:
+    """Play a session of a few simulated seconds: every compiled kernel a job needs is loaded."""
+    run_job(Job("warm-up", {}, ("chaser",), (0,), 0.05))
+
+
 def run_job(job: Job) -> dict[str, Any]:
     """Play every session of ``job``; ``{"sessions": [...]}`` or, if it raised, ``{"error"}``.
 
     The job's own exceptions come back as a value, so a bad parameter set fails its trial and
     nothing else; only a dead worker is left for the backend to see.
     """
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     try:
         params = DEFAULT_PARAMS.updated(job.params)
+        profile = PROFILES[job.profile]
         sessions = []
         for opponents in job.opponents:
             for seed in job.seeds:
@@ -55,7 +64,7 @@ def run_job(job: Job) -> dict[str, Any]:
                     minutes=job.minutes,
                     seed=seed,
                     params=params,
-                    **job.session_options,
+                    profile=profile,
                 )
                 sessions.append({"opponents": opponents, **run_session(config)})
     except Exception as error:
@@ -65,5 +74,6 @@ def run_job(job: Job) -> dict[str, Any]:
     return {
         "sessions": sessions,
         "elapsed_s": round(time.perf_counter() - start, 3),
+        "cpu_s": round(time.process_time() - cpu_start, 3),
         "pid": os.getpid(),
     }

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from decimal import Decimal
 from typing import Any
 
@@ -45,7 +45,8 @@ class TuneConfig:
     """How many of the best trials the held-out seeds re-score."""
     window: int = 4
     """Trials in flight at once (and so asked before the latest results are known)."""
-    session_options: dict[str, Any] = field(default_factory=dict)
+    profile: str = "modern"
+    """The simulator's robot profile every session plays in (``server.sim.profile``)."""
 
     @property
     def train_seeds(self) -> tuple[int, ...]:
@@ -69,11 +70,11 @@ class TuneConfig:
             "holdout": self.holdout,
             "top": self.top,
             "window": self.window,
-            "session_options": self.session_options,
+            "profile": self.profile,
         }
 
     def job(self, key: str, params: dict[str, float], seeds: tuple[int, ...]) -> Job:
-        return Job(key, params, self.opponents, seeds, self.minutes, self.session_options)
+        return Job(key, params, self.opponents, seeds, self.minutes, self.profile)
 
 
 def _sampler(config: TuneConfig) -> optuna.samplers.BaseSampler:
@@ -186,19 +187,23 @@ class Tuner:
         complete = [t for t in trials if t["state"] == "complete"]
         ranked = sorted(complete, key=lambda t: (-t["objective"], _number(t)))[: config.top]
         seeds = config.holdout_seeds
-        self._start(config.job("holdout-defaults", {}, seeds))
+        self._start_held("defaults", {})
         for trial in ranked:
-            self._start(config.job(f"holdout-{_number(trial)}", trial["params"], seeds))
-        base = self._wait_for("holdout-defaults", None)
+            self._start_held(str(_number(trial)), trial["params"])
+        base = self._wait_held("defaults")
+        z = obj.margin(len(ranked))
         rescored = []
         for trial in ranked:
-            held = self._wait_for(f"holdout-{_number(trial)}", None)
+            held = self._wait_held(str(_number(trial)))
             entry: dict[str, Any] = {"trial": _number(trial), "train_objective": trial["objective"]}
             if held["state"] == "complete" and base["state"] == "complete":
                 entry["objective"] = held["objective"]
                 entry["per_opponent"] = held["per_opponent"]
+                entry["holdout_ci"] = obj.mean_ci(
+                    config.objective, held["sessions"], config.minutes
+                )
                 entry["vs_defaults"] = obj.paired(
-                    config.objective, held["sessions"], base["sessions"], config.minutes
+                    config.objective, held["sessions"], base["sessions"], config.minutes, z
                 )
             else:
                 entry["objective"] = None
@@ -215,13 +220,40 @@ class Tuner:
             "defaults": {
                 "objective": defaults.get("objective"),
                 "holdout_objective": base.get("objective"),
+                "holdout_ci": obj.mean_ci(config.objective, base["sessions"], config.minutes)
+                if base["state"] == "complete"
+                else None,
                 "per_opponent": base.get("per_opponent"),
             },
+            "holdout_seeds": list(seeds),
             "holdout": rescored,
             "best": best,
             "events": self.journal.events,
             "resumed_trials": self.resumed,
             "simulated_minutes": self._simulated_minutes(),
+        }
+
+    # A held-out re-score is one job per held-out seed (each against every opposition), not one
+    # job of all of them: the defaults and the top trials' re-scores then share out evenly over
+    # the workers instead of leaving all but one idle while the last big job runs.
+
+    def _start_held(self, name: str, params: dict[str, float]) -> None:
+        for seed in self.config.holdout_seeds:
+            self._start(self.config.job(f"holdout-{name}@{seed}", params, (seed,)))
+
+    def _wait_held(self, name: str) -> dict[str, Any]:
+        """The re-score of ``name`` over every held-out seed, as one record."""
+        parts = [self._wait_for(f"holdout-{name}@{s}", None) for s in self.config.holdout_seeds]
+        failed = next((p for p in parts if p["state"] != "complete"), None)
+        if failed is not None:
+            return {"state": "failed", "objective": None, "error": failed.get("error")}
+        sessions = [session for part in parts for session in part["sessions"]]
+        minutes = self.config.minutes
+        return {
+            "state": "complete",
+            "objective": obj.score(self.config.objective, sessions, minutes),
+            "per_opponent": obj.per_opponent(sessions, minutes),
+            "sessions": sessions,
         }
 
     def _simulated_minutes(self) -> float:
