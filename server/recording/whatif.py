@@ -8,17 +8,19 @@ robot's decision is its command and its target; any difference counts as a chang
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
+from server.maps.field_scale import field_params
 from server.maps.params import Params
 from server.maps.planner import plan_step
 from server.recording import records
 from server.recording.chunks import TickRecord
 from server.recording.reader import PlanRecord
 from server.snapshot import plan_to_dict
-from server.world import Plan
+from server.world import Plan, WorldState
 
 FRAMES_KEPT = 500
 """A range reports every changed frame up to this many (the counts cover them all)."""
@@ -71,6 +73,25 @@ class WhatIf:
         }
 
 
+def _replanned(
+    world: WorldState, params: Params, memory_body: Any, scaled: dict[tuple[int, Any], Params]
+) -> Plan:
+    """``plan_step(world, params, memory).plan``: the fast frame called straight, the weights
+    scaled to the field once per weight set, the memory decoded into the frame's arrays."""
+    # Imported here: the fast frame loads numba, which a console that never re-plans skips.
+    from server.maps import fast_frame  # noqa: PLC0415
+    from server.recording.whatif_memory import memory_for  # noqa: PLC0415
+
+    memory = memory_for(world, memory_body)
+    if world.ball is None or memory is None:
+        return plan_step(world, params, records.memory_from_body(memory_body)).plan
+    key = (id(params), world.field)
+    fielded = scaled.get(key)
+    if fielded is None:
+        fielded = scaled[key] = field_params(params, world.field)
+    return fast_frame.step(world, fielded, memory, time.perf_counter_ns())[0]
+
+
 def planned(rec: TickRecord) -> PlanRecord | None:
     """A replayed tick as what-if reads it (None when nothing was planned)."""
     if rec.plan is None or rec.world is None:
@@ -91,6 +112,7 @@ def replan(
     """
     out = WhatIf()
     weights: dict[int, Params] = {}
+    scaled: dict[tuple[int, Any], Params] = {}
     per_robot_planned = out.per_robot_planned
     for rec in ticks:
         if not rec.plan.get("coordination", True):
@@ -101,8 +123,7 @@ def replan(
             params = weights[rev] = params_at(rev).updated(overrides)
         world = records.world_from_body(rec.world["world"])
         recorded = _recorded_decisions(rec.plan["plan"])
-        memory = records.memory_from_body(rec.plan.get("memory"))
-        replanned = plan_step(world, params, memory).plan
+        replanned = _replanned(world, params, rec.plan.get("memory"), scaled)
         changed = changed_robots(recorded, replanned)
         out.planned += 1
         for rid in recorded:
@@ -157,6 +178,7 @@ def compare(
     (overall, by robot, and the frames where they do), and how often each departs from what was
     recorded."""
     weights: dict[tuple[int, str], Params] = {}
+    scaled: dict[tuple[int, Any], Params] = {}
     planned = differ_frames = 0
     departs = {"a": 0, "b": 0}
     per_robot: dict[int, list[int]] = {}
@@ -173,8 +195,7 @@ def compare(
             params = weights.get((rev, side))
             if params is None:
                 params = weights[rev, side] = params_at(rev).updated(overrides)
-            memory = records.memory_from_body(rec.plan.get("memory"))
-            plans[side] = plan_step(world, params, memory).plan
+            plans[side] = _replanned(world, params, rec.plan.get("memory"), scaled)
             departs[side] += bool(changed_robots(recorded, plans[side]))
         differ = changed_robots(_decisions(plans["a"]), plans["b"])
         planned += 1
