@@ -3,13 +3,19 @@
 
 from __future__ import annotations
 
-import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import httpx
 import pytest
-from playwright.sync_api import BrowserContext, ConsoleMessage, Page, Playwright, sync_playwright
+from playwright.sync_api import (
+    Browser,
+    BrowserContext,
+    ConsoleMessage,
+    Page,
+    Playwright,
+    sync_playwright,
+)
 
 from server.console.app import create_app
 from server.console.runtime import Console
@@ -76,17 +82,39 @@ def playwright() -> Iterator[Playwright]:
 
 
 @pytest.fixture(scope="session")
-def browser(playwright: Playwright) -> Iterator[BrowserContext]:
-    with tempfile.TemporaryDirectory(prefix="maps-chromium-") as profile:
-        context = playwright.chromium.launch_persistent_context(
-            profile,
-            executable_path=CHROMIUM,
-            args=CHROMIUM_ARGS,
-            headless=True,
-            viewport={"width": 1600, "height": 1000},
-        )
-        yield context
-        context.close()
+def chromium(playwright: Playwright) -> Iterator[Browser]:
+    browser = playwright.chromium.launch(
+        executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True
+    )
+    yield browser
+    browser.close()
+
+
+@pytest.fixture
+def browser(chromium: Browser) -> Iterator[BrowserContext]:
+    """A fresh browser context per test: its own localStorage (so no saved dock layout, with a
+    tab one test brought to the front, hides the controls of the next), cookies and pages."""
+    context = chromium.new_context(viewport={"width": 1600, "height": 1000})
+    yield context
+    context.close()
+
+
+@pytest.fixture(autouse=True)
+def fresh_match(request: pytest.FixtureRequest) -> None:
+    """Every test on the shared console starts from the same match: the default weights, the
+    match running and no robot failed, whatever the test before it left behind."""
+    if "dashboard" not in request.fixturenames:
+        return
+    board: Dashboard = request.getfixturevalue("dashboard")
+    params = board.http.get("/api/params").json()["params"]
+    if any(p["value"] != p["default"] for p in params):
+        assert board.http.post("/api/params/reset").status_code == 200
+    match = board.http.get("/api/match").json()
+    for robot in (match["sim"] or {}).get("failed", []):
+        repair = board.http.post(f"/api/match/robots/{robot}/failure", json={"failed": False})
+        assert repair.status_code == 200
+    if match["state"] != "running":
+        assert board.http.post("/api/match/start").status_code == 200
 
 
 Opener = Callable[[str], tuple[Page, list[str]]]

@@ -3,6 +3,8 @@ canvases, composited by the browser), decoded, and counts of the painter's colou
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from typing import Any
 
 import cv2
@@ -59,3 +61,17 @@ def top_band(page: Page) -> tuple[float, float, float, float]:
     r = page.get_by_test_id("field-canvas").bounding_box()
     assert r is not None
     return (r["x"] + 6, r["y"] + 4, r["width"] - 12, 10.0)
+
+
+def settle(
+    read: Callable[[], dict[str, Any]], ok: Callable[[dict[str, Any]], bool], timeout_s: float = 10
+) -> dict[str, Any]:
+    """``read()`` again until ``ok`` holds of it (the canvas is repainted on the next animation
+    frame after the state that changes it, later still under load), or the time is up; the
+    last reading either way, for the caller's assertion."""
+    deadline = time.monotonic() + timeout_s
+    reading = read()
+    while not ok(reading) and time.monotonic() < deadline:
+        time.sleep(0.1)
+        reading = read()
+    return reading

@@ -5,6 +5,7 @@ opponents, the colour bar names the layer, and /docs works with nothing but the 
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from playwright.sync_api import Page, Route, expect
@@ -74,8 +75,53 @@ def test_reset_all_can_be_undone(dashboard: Dashboard, open_page: Opener) -> Non
         now = values(dashboard)
         assert (now["base_ramp_height"], now["kick_opponent_height"]) == (120.0, 90.0)
         expect(page.get_by_test_id("params-undo")).to_be_hidden()
+        # Once the log holds the undo (so the polls its stream event asked for have run), the
+        # page shows the restored values too: a poll answered before the undo must not win.
+        restored = page.get_by_test_id("change-log-entry").filter(
+            has_text=re.compile(r"kick_opponent_height \S+ → 90")
+        )
+        expect(restored).to_have_count(2)  # the edit, then the undo
+        for name, value in (("base_ramp_height", "120"), ("kick_opponent_height", "90")):
+            number = page.get_by_test_id(f"param-{name}").locator("input[type=number]")
+            expect(number).to_have_value(value)
         expect(page.get_by_test_id("change-log-entry").first).to_contain_text("dashboard")
     finally:
+        dashboard.http.post("/api/params/reset")
+    assert errors == []
+
+
+def test_a_value_typed_while_another_change_is_answered_is_not_lost(
+    dashboard: Dashboard, open_page: Opener
+) -> None:
+    """The answer to one row's change holds every weight as it was; it must not overwrite a
+    number the operator is typing in another row, or that row's change never goes out."""
+    page, errors = open_live(open_page, dashboard)
+    held: list[Route] = []
+
+    def hold_first_put(route: Route) -> None:
+        if route.request.method == "PUT" and not held:
+            held.append(route)  # answered below, once the other row has been typed in
+        else:
+            route.continue_()
+
+    page.route("**/api/params", hold_first_put)
+    try:
+        set_number(page, "base_ramp_height", 120)
+        for _ in range(100):
+            if held:
+                break
+            page.wait_for_timeout(50)
+        assert held, "the change was not sent"
+        kick = page.get_by_test_id("param-kick_opponent_height").locator("input[type=number]")
+        kick.fill("90")
+        held[0].continue_()  # the server takes base_ramp_height; its answer has kick at 60
+        expect(page.get_by_test_id("param-base_ramp_height")).to_have_class("param changed")
+        expect(kick).to_have_value("90")
+        kick.press("Enter")
+        expect(page.get_by_test_id("param-kick_opponent_height")).to_have_class("param changed")
+        assert values(dashboard)["kick_opponent_height"] == 90.0
+    finally:
+        page.unroute("**/api/params")
         dashboard.http.post("/api/params/reset")
     assert errors == []
 

@@ -11,7 +11,7 @@ from playwright.sync_api import Page, WebSocketRoute, expect
 
 from tests.console.servers import TOKEN
 from tests.web.conftest import Dashboard, Opener
-from tests.web.pixels import count, top_band
+from tests.web.pixels import count, settle, top_band
 
 
 def open_live(open_page: Opener, dashboard: Dashboard) -> tuple[Page, list[str]]:
@@ -37,15 +37,14 @@ def test_a_failed_robot_is_crossed_out(
     try:
         assert dashboard.http.post(f"/api/match/robots/{robot}/failure", json={"failed": True})
         expect(page.get_by_test_id(f"robot-health-{robot}")).to_have_text("failed")
-        page.wait_for_timeout(200)
-        marks = around()
+        marks = settle(around, lambda m: m["failed"] > 20 and m["failed_fill"] > 20)
         assert marks["failed"] > 20 and marks["failed_fill"] > 20
         expect(page.get_by_test_id(f"robot-row-{robot}")).to_have_attribute("data-health", "failed")
         page.screenshot(path=str(artifacts / "dashboard-failed-robot.png"))
     finally:
         dashboard.http.post(f"/api/match/robots/{robot}/failure", json={"failed": False})
     expect(page.get_by_test_id(f"robot-health-{robot}")).to_have_text("ok")
-    assert around()["failed"] == 0
+    assert settle(around, lambda m: m["failed"] == 0)["failed"] == 0
     assert errors == []
 
 

@@ -197,12 +197,18 @@ def test_in_instant_replay_the_probe_reads_the_replayed_tick_not_the_live_one(
 ) -> None:
     page, errors = open_page(f"{dashboard.url}/?token={TOKEN}")
     expect(page.get_by_test_id("connection")).to_have_text("live")
-    page.wait_for_timeout(1500)
+    page.wait_for_function("window.__maps && window.__maps.frames > 5", timeout=20_000)
     page.keyboard.press("i")
     page.wait_for_function("document.querySelector('[data-testid=replay-panel]').dataset.seq")
     page.keyboard.press("ArrowLeft")  # a step pauses the replay; the live match runs on
     expect(page.get_by_test_id("replay-play")).to_have_attribute("data-playing", "false")
-    page.wait_for_timeout(300)
+    # The step has landed when the frame shown is the one at the server's cursor (a frame sent
+    # while it still played can arrive after the pause, however long a fixed wait is).
+    page.wait_for_function(
+        "(p => p.dataset.cursor !== undefined && p.dataset.t === p.dataset.cursor)"
+        "(document.querySelector('[data-testid=replay-panel]'))",
+        timeout=20_000,
+    )
     seq = _seq(page)
     _hover(page, 0.0, 0.0)
     _probe_seq(page, seq)

@@ -21,6 +21,7 @@ export class ParamsPanel {
   private rev = 0;
   private enabled = false;
   private polling = false;
+  private pollAgain = false;
   /** Changes this page has in flight, and how many it has finished: a poll answered across
    * one may hold the value from before it. */
   private inflight = 0;
@@ -99,19 +100,31 @@ export class ParamsPanel {
       return;
     }
     try {
-      this.inflight++;
-      const out = await this.api.send<ParamsOut>("PUT", "/api/params", { [name]: value }).finally(() => {
-        this.inflight--;
-        this.sent++;
-      });
+      const out = await this.change<ParamsOut>("PUT", "/api/params", { [name]: value });
       this.clearRefusals(); // an older refusal no longer describes what the server holds
-      this.update(out.params, true);
+      // This row shows what the server took; the others only if the operator is not typing in
+      // one (forcing them would wipe a value typed meanwhile, and its change would never fire).
+      this.update(out.params);
+      const mine = out.params.find((p) => p.name === name);
+      if (mine) this.show(row, mine.value);
       feedback(`${name} = ${value} (applies on the next tick)`, true);
       void this.poll();
     } catch (error) {
       this.refuse(row, error instanceof ApiError ? error.message : String(error));
     } finally {
       row.editing = false;
+    }
+  }
+
+  /** Every change this page sends (an edit, a reset, an undo) goes through here, so that a poll
+   * answered across it does not show the values from before it. */
+  private async change<T>(method: string, path: string, body?: unknown): Promise<T> {
+    this.inflight++;
+    try {
+      return await this.api.send<T>(method, path, body);
+    } finally {
+      this.inflight--;
+      this.sent++;
     }
   }
 
@@ -162,7 +175,7 @@ export class ParamsPanel {
     const before: Record<string, number> = {};
     for (const row of this.rows.values()) if (row.spec.value !== row.spec.default) before[row.spec.name] = row.spec.value;
     try {
-      const out = await this.api.send<ParamsOut>("POST", "/api/params/reset");
+      const out = await this.change<ParamsOut>("POST", "/api/params/reset");
       this.clearRefusals();
       this.update(out.params, true);
       this.undo = Object.keys(before).length ? before : null;
@@ -179,7 +192,7 @@ export class ParamsPanel {
     const values = this.undo;
     if (!values) return;
     try {
-      const out = await this.api.send<ParamsOut>("PUT", "/api/params", values);
+      const out = await this.change<ParamsOut>("PUT", "/api/params", values);
       this.undo = null;
       const undo = document.getElementById("params-undo");
       if (undo) undo.hidden = true;
@@ -193,8 +206,14 @@ export class ParamsPanel {
 
   /** New change-log entries (and the values, when something changed anywhere). */
   async poll(): Promise<void> {
-    if (this.polling) return;
+    // One poll at a time; one asked for meanwhile runs after it (dropping it could leave the
+    // panel on an answer from before the latest change).
+    if (this.polling) {
+      this.pollAgain = true;
+      return;
+    }
     this.polling = true;
+    this.pollAgain = false;
     const sent = this.sent;
     try {
       const log = await this.api.get<ParamsLog>(`/api/params/log?since=${this.rev}`);
@@ -211,6 +230,7 @@ export class ParamsPanel {
     } finally {
       this.polling = false;
     }
+    if (this.pollAgain) await this.poll();
   }
 
   private logItem(entry: ParamLogEntry): HTMLElement {

@@ -226,6 +226,8 @@ export class ReplayPanel implements FrameListener {
     this.play.dataset["playing"] = String(status.playing);
     this.speed.value = String(Math.abs(status.speed));
     this.container.dataset["speed"] = String(status.speed);
+    // Where the server's cursor is: once the frame shown (data-t) is there, a step has landed.
+    this.container.dataset["cursor"] = String(status.t_ns);
   }
 
   onFrame(frame: FrameBody): void {
