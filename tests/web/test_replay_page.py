@@ -200,6 +200,13 @@ def test_in_instant_replay_the_probe_reads_the_replayed_tick_not_the_live_one(
     page.wait_for_function("window.__maps && window.__maps.frames > 5", timeout=20_000)
     page.keyboard.press("i")
     page.wait_for_function("document.querySelector('[data-testid=replay-panel]').dataset.seq")
+    # Instant replay opens at the start of the last 30 s, which in a long session holds what
+    # earlier tests did to the shared match (halts, resets: ticks with no kick_to field to
+    # probe); this test's own stretch of the match is near the timeline's end.
+    timeline = page.get_by_test_id("replay-timeline")
+    box = timeline.bounding_box()
+    assert box is not None
+    timeline.click(position={"x": box["width"] * 0.9, "y": box["height"] / 2})
     page.keyboard.press("ArrowLeft")  # a step pauses the replay; the live match runs on
     expect(page.get_by_test_id("replay-play")).to_have_attribute("data-playing", "false")
     # The step has landed when the frame shown is the one at the server's cursor (a frame sent
