@@ -143,3 +143,69 @@ def merged(parts: Iterable[WhatIf]) -> WhatIf:
         for rid, n in part.per_robot_changed.items():
             out.per_robot_changed[rid] = out.per_robot_changed.get(rid, 0) + n
     return out
+
+
+def _decisions(plan: Plan) -> dict[int, Decision]:
+    return {r.id: (r.command.value, r.target_x_m, r.target_y_m) for r in plan.robots}
+
+
+def compare(
+    ticks: Iterable[PlanRecord], params_at: Any, a: dict[str, float], b: dict[str, float]
+) -> dict[str, Any]:
+    """An A/B of two weight sets over a recording: every tick MAPS planned re-planned with ``a``
+    and with ``b`` (each on top of the weights in force), how often their decisions differ
+    (overall, by robot, and the frames where they do), and how often each departs from what was
+    recorded."""
+    weights: dict[tuple[int, str], Params] = {}
+    planned = differ_frames = 0
+    departs = {"a": 0, "b": 0}
+    per_robot: dict[int, list[int]] = {}
+    frames: list[dict[str, Any]] = []
+    truncated = False
+    for rec in ticks:
+        if not rec.plan.get("coordination", True):
+            continue  # the control arm planned this tick, not MAPS
+        rev = int(rec.plan.get("params_rev", 0))
+        world = records.world_from_body(rec.world["world"])
+        recorded = _recorded_decisions(rec.plan["plan"])
+        plans: dict[str, Plan] = {}
+        for side, overrides in (("a", a), ("b", b)):
+            params = weights.get((rev, side))
+            if params is None:
+                params = weights[rev, side] = params_at(rev).updated(overrides)
+            memory = records.memory_from_body(rec.plan.get("memory"))
+            plans[side] = plan_step(world, params, memory).plan
+            departs[side] += bool(changed_robots(recorded, plans[side]))
+        differ = changed_robots(_decisions(plans["a"]), plans["b"])
+        planned += 1
+        differ_frames += bool(differ)
+        for rid in recorded:
+            per_robot.setdefault(rid, [0, 0])[0] += 1
+        for rid in differ:
+            per_robot.setdefault(rid, [0, 0])[1] += 1
+        if differ:
+            if len(frames) < FRAMES_KEPT:
+                frames.append(
+                    {
+                        "t_ns": rec.t_ns,
+                        "seq": rec.seq,
+                        "a": plan_to_dict(plans["a"]),
+                        "b": plan_to_dict(plans["b"]),
+                        "differ_robots": differ,
+                    }
+                )
+            else:
+                truncated = True
+    return {
+        "frames_planned": planned,
+        "frames_differ": differ_frames,
+        "differ_fraction": differ_frames / planned if planned else 0.0,
+        "a_departs_fraction": departs["a"] / planned if planned else 0.0,
+        "b_departs_fraction": departs["b"] / planned if planned else 0.0,
+        "per_robot": {
+            str(rid): {"planned": n, "differ": d, "differ_fraction": d / n if n else 0.0}
+            for rid, (n, d) in sorted(per_robot.items())
+        },
+        "frames": frames,
+        "truncated": truncated,
+    }
