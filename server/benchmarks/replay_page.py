@@ -26,9 +26,12 @@ import numpy as np
 
 from server.benchmarks.harness import Case
 from server.benchmarks.replay import TICK_NS, _match, _shifted, _write
+from server.errors import UserError
 from server.recording.writer import FIELDS_EVERY_TICKS
 
 CHROMIUM = "/usr/bin/chromium"
+FIRST_FRAME_WAIT_S = 120.0
+"""How long the page may take to show a 10-minute recording's first frame (0.3 s when quiet)."""
 _URL = re.compile(r"(http://127\.0\.0\.1:\d+/\?token=\S+)")
 
 _ARM = """([tick]) => {
@@ -96,6 +99,7 @@ def _review(path: Path) -> Iterator[str]:
 
 
 def _measure(url: str, name: str, samples: int) -> tuple[list[float], list[float]]:
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout  # noqa: PLC0415
     from playwright.sync_api import sync_playwright  # noqa: PLC0415  (a browser only here)
 
     rng = random.Random(0)
@@ -107,7 +111,16 @@ def _measure(url: str, name: str, samples: int) -> tuple[list[float], list[float
         )
         page = browser.new_page(viewport={"width": 1400, "height": 1000})
         page.goto(f"{url}&rec={name}")
-        page.wait_for_function("document.querySelector('[data-testid=replay-panel]')?.dataset.seq")
+        try:
+            page.wait_for_function(
+                "document.querySelector('[data-testid=replay-panel]')?.dataset.seq",
+                timeout=FIRST_FRAME_WAIT_S * 1e3,
+            )
+        except PlaywrightTimeout:
+            raise UserError(
+                f"bench replay-page: the page showed no frame of {name} "
+                f"within {FIRST_FRAME_WAIT_S:.0f} s of opening it"
+            ) from None
         timeline = page.get_by_test_id("replay-timeline")
         timeline.scroll_into_view_if_needed()
         box = timeline.bounding_box()
