@@ -18,6 +18,7 @@ import numpy.typing as npt
 
 from server.field import DEFAULT_FIELD, FieldSpec
 from server.radio.frame import RadioFrame
+from server.sim.dig import DigConfig, StillBall, against_wall, along_wall
 from server.sim.navigation import approach_direction, choose_heading
 from server.world import Command
 
@@ -71,6 +72,14 @@ class FirmwareConfig:
     """-1 when the robot's own goal is at -x (home team); +1 for the opposition's firmware."""
     stall_ns: int = 2_500_000_000
     backoff_ns: int = 400_000_000
+    stall_move_m: float = 0.02
+    stall_turn_rad: float = 0.25
+    """Progress for stall detection: moved or turned this much since the reference pose. Well
+    above vision's noise, or noise alone resets the reference and a wedged robot never backs
+    off."""
+    dig: DigConfig | None = None
+    """How a robot without a kicker gets a ball moving that the line approach cannot
+    (``server.sim.dig``); None: the line approach only."""
 
     def __post_init__(self) -> None:
         for name in ("max_speed_mps", "charge_speed_mps", "max_accel_mps2", "wheel_track_m"):
@@ -202,6 +211,7 @@ class Firmware:
         self._progress_ref: tuple[int, float, float, float] | None = None
         self._backoff_until_ns = 0
         self._backoff_sign = 1.0
+        self._still = StillBall(config.dig.still_m if config.dig is not None else 0.05)
 
     @property
     def obstacle_radii_m(self) -> tuple[float, float]:
@@ -244,7 +254,9 @@ class Firmware:
         seen = (entry.x_mm / 1000.0, entry.y_mm / 1000.0, entry.theta_mrad / 1000.0)
         self._pose = self._corrected(seen, now_ns) if self.config.pose_delay_ns else seen
         self._last_valid_ns = now_ns
-        self._check_stall(now_ns)
+        # What vision saw, not the pose moved on by odometry: wheels turning against a block
+        # move the odometry, so the corrected pose would show progress that is not there.
+        self._check_stall(now_ns, seen)
 
     def _corrected(
         self, seen: tuple[float, float, float], now_ns: int
@@ -268,23 +280,22 @@ class Firmware:
             wrap_angle(seen[2] + th - oth),
         )
 
-    def _check_stall(self, now_ns: int) -> None:
+    def _check_stall(self, now_ns: int, seen: tuple[float, float, float]) -> None:
         """Stall detection: asked to move for 2.5 s, vision shows no progress: back off briefly.
 
         Real drives see this as motor current with no encoder motion; without it two robots
         wedged corner to corner would stay locked for ever, where the paper saw them only
         "temporarily deadlocked".
         """
-        assert self._pose is not None
-        x, y, th = self._pose
+        x, y, th = seen
         ref = self._progress_ref
         if not self._wants_motion or now_ns < self._backoff_until_ns:
             self._progress_ref = None
             return
         if (
             ref is None
-            or math.hypot(x - ref[1], y - ref[2]) > 0.02
-            or abs(wrap_angle(th - ref[3])) > 0.25
+            or math.hypot(x - ref[1], y - ref[2]) > self.config.stall_move_m
+            or abs(wrap_angle(th - ref[3])) > self.config.stall_turn_rad
         ):
             self._progress_ref = (now_ns, x, y, th)
         elif now_ns - ref[0] > self.config.stall_ns:
@@ -297,8 +308,10 @@ class Firmware:
         if frame.ball_mm is None:
             self._ball = None
             self._ball_t_ms = None
+            self._still.lost()
             return
         bx, by = frame.ball_mm[0] / 1000.0, frame.ball_mm[1] / 1000.0
+        self._still.see(bx, by, now_ns)
         if self._ball is not None and self._ball_t_ms is not None:
             dt_s = ((frame.t_ms - self._ball_t_ms) % (1 << 32)) / 1000.0
             if 0.0 < dt_s < 0.5:
@@ -467,7 +480,28 @@ class Firmware:
         bx += self._ball_v[0] * lead_s
         by += self._ball_v[1] * lead_s
         tx, ty = self._target
-        ux, uy = self._approach_direction(bx, by, tx, ty)
+        wall = None
+        if cfg.dig is not None:
+            dug = self._dig(cfg.dig, now_ns, bx, by, tx, ty)
+            if dug is not None:
+                return dug
+            wall = along_wall(
+                bx,
+                by,
+                tx,
+                ty,
+                cfg.field,
+                cfg.dig.wall_m,
+                cfg.avoid_radius_m,
+                cfg.robot_front_m + cfg.ball_radius_m + 0.03,
+                cfg.home_goal_sign,
+            )
+        if wall is None:
+            ux, uy = self._approach_direction(bx, by, tx, ty)
+        else:
+            # Against a wall: the line runs along it, offset so the robot's centre keeps off
+            # the wall and the ball meets the side of its front face.
+            bx, by, ux, uy = wall
         rx, ry = x - bx, y - by
         along = rx * ux + ry * uy
         lateral = rx * uy - ry * ux
@@ -505,7 +539,11 @@ class Firmware:
             # Beside or in front of the ball: first to a point level with it on our side, so
             # the way round never runs through the ball.
             side = math.copysign(contact + 0.07, lateral)
-            aim = (bx + uy * side - ux * 0.06, by - ux * side - uy * 0.06)
+            # Without a kicker the level point lies clearly behind the ball: one 6 cm back can
+            # be "arrived at" (within 3 cm) still beside the ball, where the robot would then
+            # turn on the spot for ever.
+            level = 0.06 if cfg.dig is None else 0.10
+            aim = (bx + uy * side - ux * level, by - ux * side - uy * level)
         else:
             back = contact + 0.03 + min(0.5 * abs(lateral), 0.25)
             aim = (bx - ux * back, by - uy * back)
@@ -514,5 +552,47 @@ class Firmware:
             # On the spot behind the ball: turn to face along the line, then charge.
             v, w = self._steer(line_heading, 0.0)
             return 0.0, w, False
+        to_aim_m = math.hypot(aim[0] - x, aim[1] - y)
+        if wall is not None and to_aim_m < 0.25 and along < -0.6 * contact:
+            # The last stretch to a spot by the wall, driven straight: the navigation's wall
+            # clearance would rather turn along the wall than arrive within 4 cm of it.
+            speed = min(cfg.max_speed_mps, math.sqrt(2.0 * 0.6 * cfg.max_accel_mps2 * to_aim_m))
+            v, w = self._steer(math.atan2(aim[1] - y, aim[0] - x), speed + 0.05)
+            return v, w, False
         v, w = self._goto(aim, stop=True, avoid_ball=along > -contact - 0.02 or abs(lateral) > 0.05)
+        return v, w, False
+
+    def _dig(
+        self, dig: DigConfig, now_ns: int, bx: float, by: float, tx: float, ty: float
+    ) -> tuple[float, float, bool] | None:
+        """A ball the line approach has left lying (``server.sim.dig``): drive plainly through
+        it; None to keep to the line approach."""
+        assert self._pose is not None
+        x, y, _ = self._pose
+        if self._still.still_ns(now_ns) < dig.still_ns or against_wall(
+            bx, by, self.config.field, dig.wall_m
+        ):
+            # A ball against a wall has its line along the wall; driving at it would pin it.
+            return None
+        dx, dy = bx - x, by - y
+        dist = math.hypot(dx, dy)
+        if dist > dig.reach_m or dist < 1e-6:
+            return None
+        # Not towards our own goal: a drive that sends the ball away from the target must at
+        # least send it up the field.
+        to_target = (tx - bx) * dx + (ty - by) * dy
+        if to_target < 0.0 and dx * self.config.home_goal_sign > 0.0:
+            return None
+        self._charging = False
+        # Through the ball, still navigating round the others: the on-board navigation that
+        # kept crowded '98 robots from "navigating closer to kick it" (§4.2) stays on.
+        # The point beyond the ball kept inside the field: the navigation will not steer at a
+        # point beyond a wall, which a ball near one would otherwise ask of it.
+        beyond = self._clamp_target(bx + dx / dist * 0.15, by + dy / dist * 0.15)
+        if dig.through_others:
+            v, w = self._steer(
+                math.atan2(beyond[1] - y, beyond[0] - x), self.config.charge_speed_mps
+            )
+            return max(v, 0.1), w, False
+        v, w = self._goto(beyond, stop=False)
         return v, w, False

@@ -53,6 +53,10 @@ class PhysicsConfig:
     kick_half_width_m: float = 0.05
     kick_recharge_s: float = 0.5
     wall_thickness_m: float = 0.05
+    corner_panel_m: float = 0.0
+    """The legs of the triangular panel in each corner (0: square corners). The small-size
+    regulations of the paper's time put one 3 cm along each wall "to avoid balls getting
+    stuck"."""
     iterations: int = 10
     collision_slop_m: float = 0.0005
 
@@ -72,6 +76,10 @@ class PhysicsConfig:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise ValueError(f"physics.{name} must be a positive finite number, got {value!r}")
+        if not (math.isfinite(self.corner_panel_m) and 0.0 <= self.corner_panel_m <= 0.3):
+            raise ValueError(
+                f"physics.corner_panel_m must be in [0, 0.3] m, got {self.corner_panel_m!r}"
+            )
         if self.dt_s > 0.02:
             raise ValueError(f"physics.dt_s must be at most 0.02 s, got {self.dt_s}")
         if not 1 <= self.iterations <= 100:
@@ -183,6 +191,16 @@ class Physics:
             wall.collision_type = CT_WALL
             wall.filter = _FILTER_WALL
             self.space.add(wall)
+        panel = cfg.corner_panel_m
+        for sx, sy in ((-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)) if panel > 0 else ():
+            corner = (sx * hl, sy * hw)
+            triangle = [corner, (sx * (hl - panel), sy * hw), (sx * hl, sy * (hw - panel))]
+            shape = pymunk.Poly(static, triangle)
+            shape.elasticity = cfg.wall_elasticity
+            shape.friction = 0.3
+            shape.collision_type = CT_WALL
+            shape.filter = _FILTER_WALL
+            self.space.add(shape)
         for sx in (-1.0, 1.0):
             x = sx * (hl + r)
             bar = pymunk.Segment(static, (x, -hg - r), (x, hg + r), r)

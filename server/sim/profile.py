@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, fields, replace
 
 from server.radio.link import wire_time_ns
+from server.sim.dig import DigConfig
 from server.sim.engine import MatchConfig, RadioConfig, VisionConfig
 from server.sim.physics import PhysicsConfig
 
@@ -46,6 +47,8 @@ class RobotProfile:
     paper's packet length is not given; docs/simulator.md)."""
     ball_rolling_decel_mps2: float = 0.4
     """The carpet's rolling resistance on the ball (the field is not described in the paper)."""
+    corner_panel_m: float = 0.0
+    """The field's corner panels (legs, m; 0: square corners)."""
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -83,6 +86,11 @@ class RobotProfile:
         firmware = replace(
             base.firmware,
             kicker=self.kicker,
+            dig=None if self.kicker else DigConfig(),
+            # Progress for stall detection about eight standard deviations of vision's noise
+            # (modern's 2 cm and 0.25 rad are the very values it had before profiles).
+            stall_move_m=max(0.02, round(8.0 * self.vision_noise_m, 6)),
+            stall_turn_rad=max(0.25, round(8.0 * self.vision_heading_noise_rad, 6)),
             charge_speed_mps=self.drive_through_mps,
             max_speed_mps=self.max_speed_mps,
             max_accel_mps2=self.max_accel_mps2,
@@ -99,6 +107,7 @@ class RobotProfile:
             base.physics,
             kick_speed_mps=self.kick_speed_mps,
             rolling_decel_mps2=self.ball_rolling_decel_mps2,
+            corner_panel_m=self.corner_panel_m,
         )
         vision = VisionConfig(
             noise_m=self.vision_noise_m,
@@ -147,6 +156,7 @@ RR98 = RobotProfile(
     vision_noise_m=0.005,
     vision_heading_noise_rad=0.05,
     radio_baud=9600,
+    corner_panel_m=0.03,
 )
 """The paper's robots; each number's source is in docs/simulator.md ("Robot profiles")."""
 
