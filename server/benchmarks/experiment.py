@@ -454,6 +454,9 @@ def _profile_part(
             "",
             *direction_lines(rr98["on"], rr98["off"]),
             "",
+            "Why `rr98`'s figures land where they do, and what its ball approach is: "
+            'docs/simulator.md ("What the `rr98` profile shows", "The `rr98` ball approach").',
+            "",
         ]
     )
     return document

@@ -52,6 +52,8 @@ SENSITIVITY: dict[str, dict[str, Any]] = {
     "ball friction 0.2 m/s² (not 0.4)": {"ball_rolling_decel_mps2": 0.2},
     "ball friction 0.8 m/s² (not 0.4)": {"ball_rolling_decel_mps2": 0.8},
     "lock counted after 4 s still (not 2 s)": {"lock_rule": LockRule(window_s=4.0)},
+    "plain drive through team-mates' clearances (not round them)": {"drive_through_others": True},
+    "square corners (not 3 cm corner panels)": {"corner_panel_m": 0.0},
 }
 """One change at a time; ``lock_rule`` changes how locks are counted, the rest the profile."""
 

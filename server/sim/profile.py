@@ -49,11 +49,14 @@ class RobotProfile:
     """The carpet's rolling resistance on the ball (the field is not described in the paper)."""
     corner_panel_m: float = 0.0
     """The field's corner panels (legs, m; 0: square corners)."""
+    drive_through_others: bool = False
+    """Without a kicker: whether the plain drive at a ball left still runs straight through
+    team-mates' clearances (True) or keeps to the navigation (``server.sim.dig``)."""
 
     def __post_init__(self) -> None:
         for item in fields(self):
             value = getattr(self, item.name)
-            if item.name in ("name", "kicker"):
+            if item.name in ("name", "kicker", "drive_through_others"):
                 continue
             if item.name in ("radio_baud", "radio_packet_bytes") and not (
                 type(value) is int and value >= 0
@@ -86,7 +89,7 @@ class RobotProfile:
         firmware = replace(
             base.firmware,
             kicker=self.kicker,
-            dig=None if self.kicker else DigConfig(),
+            dig=None if self.kicker else DigConfig(through_others=self.drive_through_others),
             # Progress for stall detection about eight standard deviations of vision's noise
             # (modern's 2 cm and 0.25 rad are the very values it had before profiles).
             stall_move_m=max(0.02, round(8.0 * self.vision_noise_m, 6)),
