@@ -16,7 +16,8 @@ from server.sim.session import SessionConfig, run_session
 
 pytestmark = pytest.mark.slow
 
-MINUTES = 5 / 60
+MINUTES = 10 / 60
+"""Ten seconds: in five (seed 3000) rr98 and modern happened to give the same session."""
 
 
 def test_a_tune_in_rr98_plays_rr98_sessions_and_its_preset_records_the_profile(
