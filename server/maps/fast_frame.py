@@ -20,12 +20,12 @@ import numpy.typing as npt
 from server.field import FieldSpec
 from server.maps import elements as el
 from server.maps import kernels_frame as kf
-from server.maps.fast import frame_static, plan_frame
+from server.maps.fast import frame_static
 from server.maps.health import GAP_NS, Watch
 from server.maps.params import Params
 from server.maps.planner import PlannerMemory
 from server.maps.roles import PRIORITY, anchors, assign_roles
-from server.world import Command, Mode, Plan, RobotHealth, RobotPlan, Role, WorldState
+from server.world import Command, HomeRobot, Mode, Plan, RobotHealth, RobotPlan, Role, WorldState
 
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
@@ -59,25 +59,25 @@ def _anchors(spec: FieldSpec) -> F64:
 
 class ArrayWatches(Mapping[int, Watch]):
     """The monitor's watches as the kernel keeps them (a row per home robot, in ``ids`` order),
-    read as a mapping of ``Watch``; with the plan rows and the roles of the same frame, which
-    the next frame's kernel takes as they are."""
+    read as a mapping of ``Watch``; the same rows hold the role each robot holds and what it was
+    told this frame, which the next frame's kernel takes as they are."""
 
-    __slots__ = ("floats", "held", "ids", "ints", "roles", "rows", "told")
+    __slots__ = ("floats", "held", "ids", "ints", "told")
 
-    def __init__(self, ids: tuple[int, ...], ints: I64, floats: F64, rows: F64, roles: I64,
-                 told: Mapping[int, RobotPlan], held: Mapping[int, Role]) -> None:  # fmt: skip
-        self.ids, self.ints, self.floats, self.rows, self.roles = ids, ints, floats, rows, roles
+    def __init__(self, ids: tuple[int, ...], ints: I64, floats: F64,
+                 told: Mapping[int, RobotPlan], held: Mapping[int, Role] | None) -> None:  # fmt: skip
+        self.ids, self.ints, self.floats = ids, ints, floats
         self.told, self.held = told, held
-        """The memory's ``told`` and ``roles`` built from ``rows`` and ``roles`` (identity tells
-        the next frame the arrays are still the memory's)."""
+        """The memory's ``told`` and ``roles`` built from the rows (identity tells the next
+        frame the arrays are still the memory's)."""
 
     def __getitem__(self, robot_id: int) -> Watch:
         try:
             i = self.ids.index(robot_id)
         except ValueError:
             raise KeyError(robot_id) from None
-        (_, health, anchor_t, kick_since, cooldown) = self.ints[i].tolist()
-        (anchor_x, anchor_y, last_x, last_y, kick_best) = self.floats[i].tolist()
+        (_, health, anchor_t, kick_since, cooldown) = self.ints[i, : kf.WI_WATCH].tolist()
+        (anchor_x, anchor_y, last_x, last_y, kick_best) = self.floats[i, : kf.WF_WATCH].tolist()
         return Watch(HEALTH_ORDER[health], anchor_x, anchor_y, anchor_t, last_x, last_y,
                      kick_since, kick_best, cooldown)  # fmt: skip
 
@@ -88,27 +88,31 @@ class ArrayWatches(Mapping[int, Watch]):
         return len(self.ids)
 
 
-def _watch_arrays(ids: tuple[int, ...], watches: Mapping[int, Watch] | None) -> tuple[I64, F64]:
-    """A memory's watches (any mapping) as the kernel's arrays, in ``ids`` order."""
-    ints = np.zeros((len(ids), kf.WI_COUNT), dtype=np.int64)
-    floats = np.zeros((len(ids), kf.WF_COUNT))
-    for i, robot_id in enumerate(ids):
-        watch = None if watches is None else watches.get(robot_id)
+def memory_rows(
+    home: tuple[HomeRobot, ...],
+    watches: Mapping[int, Watch] | None,
+    told: Mapping[int, RobotPlan] | None,
+    held: Mapping[int, Role] | None,
+) -> tuple[I64, F64]:
+    """A memory's watches, told plans and held roles (any mappings) as the kernel's rows, in
+    ``home`` order (a robot not held keeps its input role)."""
+    ints = np.zeros((len(home), kf.WI_COUNT), dtype=np.int64)
+    floats = np.zeros((len(home), kf.WF_COUNT))
+    for i, robot in enumerate(home):
+        watch = None if watches is None else watches.get(robot.id)
         if watch is not None:
-            ints[i] = (1, _HEALTH_CODE[watch.health], watch.anchor_t_ns, watch.kick_since_ns,
-                       watch.cooldown_until_ns)  # fmt: skip
-            floats[i] = (watch.anchor_x_m, watch.anchor_y_m, watch.last_x_m, watch.last_y_m,
-                         watch.kick_best_m)  # fmt: skip
-    return ints, floats
-
-
-def _told_rows(ids: tuple[int, ...], told: Mapping[int, RobotPlan] | None) -> F64:
-    rows = np.full((len(ids), 3), -1.0)
-    for i, robot_id in enumerate(ids):
-        plan = None if told is None else told.get(robot_id)
+            ints[i, : kf.WI_WATCH] = (1, _HEALTH_CODE[watch.health], watch.anchor_t_ns,
+                                      watch.kick_since_ns, watch.cooldown_until_ns)  # fmt: skip
+            floats[i, : kf.WF_WATCH] = (watch.anchor_x_m, watch.anchor_y_m, watch.last_x_m,
+                                        watch.last_y_m, watch.kick_best_m)  # fmt: skip
+        ints[i, kf.WI_ROLE] = _ROLE_INDEX[robot.role if held is None else held.get(robot.id, robot.role)]
+        plan = None if told is None else told.get(robot.id)
+        ints[i, kf.WI_COMMAND] = -1 if plan is None else _COMMAND_CODE[plan.command]
         if plan is not None:
-            rows[i] = (_COMMAND_CODE[plan.command], plan.target_x_m, plan.target_y_m)
-    return rows
+            floats[i, kf.WF_TARGET_X :] = (plan.target_x_m, plan.target_y_m)
+        else:
+            floats[i, kf.WF_TARGET_X :] = -1.0
+    return ints, floats
 
 
 def step(
@@ -120,24 +124,20 @@ def step(
     spec = world.field
     xs, ys, base, masks, grid, weights, control = frame_static(spec, params)
     home_robots = world.home
-    ids = tuple(r.id for r in home_robots)
+    ids = tuple([r.id for r in home_robots])
     held = memory.roles
     previous = memory.watches
     if (
-        isinstance(previous, ArrayWatches)
-        and previous.ids == ids
-        and (memory.told is previous.told and held is previous.held)
+        previous.__class__ is ArrayWatches
+        and previous.ids == ids  # type: ignore[attr-defined]
+        and memory.told is previous.told  # type: ignore[attr-defined]
+        and held is previous.held  # type: ignore[attr-defined]
     ):
-        ints, floats, told, current = previous.ints, previous.floats, previous.rows, previous.roles
+        ints, floats = previous.ints, previous.floats  # type: ignore[attr-defined]
         fast = True
     else:
         fast = False
-        ints, floats = _watch_arrays(ids, previous)
-        told = _told_rows(ids, memory.told)
-        held_roles = held or {}
-        current = np.array(
-            [_ROLE_INDEX[held_roles.get(r.id, r.role)] for r in home_robots], dtype=np.int64
-        )
+        ints, floats = memory_rows(home_robots, previous, memory.told, held)
     # One flat list, one array: home rows then opponent rows (cheaper than one array each).
     flat: list[float] = []
     for r in home_robots:
@@ -148,69 +148,43 @@ def step(
     last_t_ns, t_ns = memory.t_ns, world.t_ns
     restart = last_t_ns is None or t_ns - last_t_ns > GAP_NS or t_ns < last_t_ns
     reallocation = params.reallocation >= 0.5
-    status, ints, floats, roles, rows, kicker, mode = kf.frame(
-        xs, ys, grid, base, masks, packed, len(ids), told, ints, floats, current, t_ns, restart,
-        ball.x_m, ball.y_m, ball.vx_mps, ball.vy_mps,
-        -1 if memory.kicker is None else memory.kicker,
-        -1 if memory.mode is None else _MODES.index(memory.mode),
+    previous_kicker = -1 if memory.kicker is None else memory.kicker
+    previous_mode = -1 if memory.mode is None else _MODES.index(memory.mode)
+    status, kicker, mode, failed, ints, floats = kf.frame(
+        xs, ys, grid, base, masks, packed, len(ids), ints, floats, t_ns, restart,
+        ball.x_m, ball.y_m, ball.vx_mps, ball.vy_mps, previous_kicker, previous_mode,
         reallocation, params.kicker_penalty_m, params.role_hysteresis_m, _PRIORITY,
         _anchors(spec), _GOALIE, weights, control,
     )  # fmt: skip
-    health_codes = ints[:, kf.WI_HEALTH].tolist()
     if status == kf.NEED_SOLVER:
-        roles, rows, kicker, mode = _solved(world, params, memory, health_codes, rows)
-    role_list = roles.tolist()
+        health = {r.id: HEALTH_ORDER[h] for r, h in zip(home_robots, ints[:, kf.WI_HEALTH].tolist())}
+        given = assign_roles(spec, home_robots, health, held or {}, params, held_checked=True)
+        roles = np.array([_ROLE_INDEX[given[i]] if i in given else -1 for i in ids], dtype=np.int64)
+        kicker, mode = kf.plan_given(
+            xs, ys, grid, base, masks, packed, len(ids), ints, floats, roles,
+            ball.x_m, ball.y_m, ball.vx_mps, ball.vy_mps, previous_kicker, previous_mode,
+            params.kicker_penalty_m, _GOALIE, weights, control,
+        )  # fmt: skip
     robots = tuple(
-        _new(
-            RobotPlan,
-            (robot_id, _ROLES[role], _COMMANDS[int(command)], x_m, y_m, HEALTH_ORDER[health]),
-        )
-        for robot_id, role, (command, x_m, y_m), health in zip(
-            ids, role_list, rows.tolist(), health_codes, strict=True
-        )
-    )
-    plan = Plan(
-        _MODES[mode],
-        None if kicker < 0 else int(kicker),
-        robots,
-        (time.perf_counter_ns() - start_ns) / 1000.0,
-    )
-    told_map = dict(zip(ids, robots, strict=True))
+        [
+            _new(RobotPlan, (robot_id, _ROLES[i[kf.WI_ROLE]], _COMMANDS[i[kf.WI_COMMAND]],
+                             f[kf.WF_TARGET_X], f[kf.WF_TARGET_Y], HEALTH_ORDER[i[kf.WI_HEALTH]]))
+            for robot_id, i, f in zip(ids, ints.tolist(), floats.tolist())
+        ]
+    )  # fmt: skip
+    plan = _new(
+        Plan,
+        (_MODES[mode], None if kicker < 0 else kicker, robots,
+         (time.perf_counter_ns() - start_ns) / 1000.0, ()),
+    )  # fmt: skip
+    told_map = dict(zip(ids, robots))
     next_roles: Mapping[int, Role] | None = held
     if reallocation and not (
         # The usual frame: last frame's roles, for the same robots, none failed then or now.
-        fast and status == 0 and held is not None and len(held) == len(ids)
-        and kf.FAILED not in health_codes
-    ):  # fmt: skip
+        fast and status == 0 and held is not None and len(held) == len(ids) and failed == 0
+    ):
         next_roles = {
-            r.id: r.role for r, h in zip(robots, health_codes, strict=True) if h != kf.FAILED
+            r.id: r.role for r in robots if r.health is not RobotHealth.FAILED
         }
-    watches = ArrayWatches(ids, ints, floats, rows, roles, told_map, next_roles)  # type: ignore[arg-type]
-    return plan, PlannerMemory(plan.mode, plan.kicker, watches, t_ns, told_map, next_roles)
-
-
-def _solved(world: WorldState, params: Params, memory: PlannerMemory, health_codes: list[int],
-            rows: F64) -> tuple[I64, F64, int, int]:  # fmt: skip
-    """The frame when the held roles may not be best: the reference's assignment, then
-    Algorithm 1 by the kernel with those roles."""
-    health = {r.id: HEALTH_ORDER[h] for r, h in zip(world.home, health_codes, strict=True)}
-    given = assign_roles(world.field, world.home, health, memory.roles or {}, params)
-    doubted = [
-        i for i, h in health.items()
-        if h in (RobotHealth.SUSPECT, RobotHealth.LOCKED, RobotHealth.KICK_INEFFECTIVE)
-        and i in given
-    ]  # fmt: skip
-    penalties = dict.fromkeys(doubted, params.kicker_penalty_m) if doubted else None
-    assert world.ball is not None
-    robots, kicker, mode = plan_frame(
-        world, world.ball, params, memory.mode, memory.kicker, penalties, given
-    )
-    by_id = {r.id: r for r in robots}
-    rows = rows.copy()
-    roles = np.empty(len(world.home), dtype=np.int64)
-    for i, robot in enumerate(world.home):
-        planned = by_id.get(robot.id)
-        roles[i] = _ROLE_INDEX[robot.role if planned is None else planned.role]
-        if planned is not None:
-            rows[i] = (_COMMAND_CODE[planned.command], planned.target_x_m, planned.target_y_m)
-    return roles, rows, -1 if kicker is None else kicker, _MODES.index(mode)
+    watches = ArrayWatches(ids, ints, floats, told_map, next_roles)
+    return plan, _new(PlannerMemory, (plan.mode, plan.kicker, watches, t_ns, told_map, next_roles))

@@ -7,7 +7,10 @@ tests/maps/test_fast_equals_reference.py plays sequences on both paths and compa
 When the held roles are not certainly best the call stops before planning and says so: the
 reference's assignment (scipy's solver) decides, and ``algorithm1`` plans with its roles.
 
-Watches travel as two arrays, a row per home robot: ``WI_*`` integers and ``WF_*`` floats.
+Watches travel as two arrays, a row per home robot: ``WI_*`` integers and ``WF_*`` floats. The
+same rows carry what the planner remembers of the robot besides its watch (the role it holds and
+what it was told), so a frame takes two arrays in and gives two out (each array numba hands back
+to Python costs as much as a stage of the plan).
 """
 
 from __future__ import annotations
@@ -33,19 +36,23 @@ from server.maps.health import (
 )
 from server.maps.kernel_args import C_HALF_LENGTH, C_HALF_WIDTH
 from server.maps.kernels_elements import F64, I64
-from server.maps.kernels_plan import KICK, algorithm1
+from server.maps.kernels_plan import GOTO, HALT, KICK, algorithm1
 from server.maps.kernels_roles import held_is_unique_optimum
 
 # Health codes (``HEALTH_ORDER`` in ``server.maps.fast`` gives their RobotHealth).
 OK, SUSPECT, LOCKED, FAILED, KICK_INEFFECTIVE = range(5)
-# Integer columns of a watch: has a watch, health, anchor time, kicker since, cooldown until.
-WI_HAS, WI_HEALTH, WI_ANCHOR_T, WI_KICK_SINCE, WI_COOLDOWN, WI_COUNT = range(6)
-# Float columns: anchor x, y, last seen x, y, the kicker's best distance to the ball.
-WF_ANCHOR_X, WF_ANCHOR_Y, WF_LAST_X, WF_LAST_Y, WF_KICK_BEST, WF_COUNT = range(6)
+# Integer columns: has a watch, health, anchor time, kicker since, cooldown until (the watch);
+# the role held (a ``ROLE_ORDER`` index) and the command told (-1: nothing).
+WI_HAS, WI_HEALTH, WI_ANCHOR_T, WI_KICK_SINCE, WI_COOLDOWN, WI_ROLE, WI_COMMAND, WI_COUNT = range(8)
+WI_WATCH = WI_ROLE  # the watch's columns are those before
+# Float columns: anchor x, y, last seen x, y, the kicker's best distance to the ball (the
+# watch); the target told.
+WF_ANCHOR_X, WF_ANCHOR_Y, WF_LAST_X, WF_LAST_Y, WF_KICK_BEST, WF_TARGET_X, WF_TARGET_Y, WF_COUNT = (
+    range(8)
+)
+WF_WATCH = WF_TARGET_X
 # Home robot columns: x, y, age (ns), id, input role (a ``ROLE_ORDER`` index).
 H_X, H_Y, H_AGE, H_ID, H_ROLE, H_COUNT = range(6)
-# What the last plan told each robot: command (-1: nothing), target x, y.
-T_COMMAND, T_X, T_Y, T_COUNT = range(4)
 STRICT_M = 1e-9  # server.maps.roles.STRICT_M
 
 I64s = npt.NDArray[np.int64]
@@ -66,12 +73,11 @@ def _in_contact(home: F64, opponents: F64, i: int, x: float, y: float, c: F64) -
 
 
 @nb.njit(cache=True)
-def monitor(home: F64, told: F64, opponents: F64, wi: I64, wf: F64, t_ns: int, restart: bool,
-            has_ball: bool, bx: float, by: float, c: F64) -> tuple[I64, F64]:  # fmt: skip
-    """``health.monitor`` on arrays: every robot's watch after this frame."""
+def monitor(home: F64, opponents: F64, wi: I64, wf: F64, t_ns: int, restart: bool,
+            has_ball: bool, bx: float, by: float, c: F64, oi: I64, of: F64) -> None:  # fmt: skip
+    """``health.monitor`` on arrays: every robot's watch after this frame, into the watch
+    columns of ``oi`` and ``of`` (``wi`` and ``wf`` are last frame's, with what it told)."""
     n = home.shape[0]
-    oi = np.empty((n, WI_COUNT), dtype=np.int64)
-    of = np.empty((n, WF_COUNT))
     for i in range(n):
         x, y = home[i, H_X], home[i, H_Y]
         fresh = restart or wi[i, WI_HAS] == 0
@@ -83,14 +89,14 @@ def monitor(home: F64, told: F64, opponents: F64, wi: I64, wf: F64, t_ns: int, r
             of[i, WF_ANCHOR_X], of[i, WF_ANCHOR_Y], of[i, WF_LAST_X], of[i, WF_LAST_Y] = x, y, x, y
             of[i, WF_KICK_BEST] = math.inf
             continue
-        command = int(told[i, T_COMMAND])
+        command = wi[i, WI_COMMAND]
         bax, bay, at = wf[i, WF_ANCHOR_X], wf[i, WF_ANCHOR_Y], wi[i, WI_ANCHOR_T]
         moved = math.hypot(x - bax, y - bay) >= PROGRESS_M
         ax, ay = bax, bay
         if command < 1:  # no command, or halt: nothing to make progress on
             ax, ay, at = x, y, t_ns
         else:
-            has_goal, gx, gy = True, told[i, T_X], told[i, T_Y]
+            has_goal, gx, gy = True, wf[i, WF_TARGET_X], wf[i, WF_TARGET_Y]
             if command == KICK:
                 has_goal, gx, gy = has_ball, bx, by
             if not has_goal or math.hypot(x - gx, y - gy) <= GOAL_M or moved:
@@ -126,7 +132,6 @@ def monitor(home: F64, told: F64, opponents: F64, wi: I64, wf: F64, t_ns: int, r
         oi[i, WI_KICK_SINCE], oi[i, WI_COOLDOWN] = kick_since, cooldown
         of[i, WF_ANCHOR_X], of[i, WF_ANCHOR_Y], of[i, WF_LAST_X], of[i, WF_LAST_Y] = ax, ay, x, y
         of[i, WF_KICK_BEST] = kick_best
-    return oi, of
 
 
 @nb.njit(cache=True)
@@ -210,35 +215,42 @@ def _post(home: F64, i: int, anchors: F64) -> tuple[float, float]:
 
 
 NEED_SOLVER = 1
-"""``frame``'s status when the held roles may not be best: the reference's assignment decides."""
+"""``frame``'s status when the held roles may not be best: the reference's assignment decides
+and ``plan_given`` plans with its roles."""
 
 
 @nb.njit(cache=True)
 def frame(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, packed: F64, n_home: int,
-          told: F64, wi: I64, wf: F64, current: I64s, t_ns: int, restart: bool,
+          wi: I64, wf: F64, t_ns: int, restart: bool,
           bx: float, by: float, bvx: float, bvy: float, previous_kicker: int, previous_mode: int,
           reallocation: bool, penalty_m: float, bonus_m: float, priority: I64s, anchors: F64,
-          goalie: int, w: F64, c: F64) -> tuple[int, I64, F64, I64s, F64, int, int]:  # fmt: skip
-    """One frame with the ball seen: (status, the watches' two arrays, every home robot's role,
-    its plan row (command, target x, y), the kicker's id, the mode). Status 0: planned; with
-    ``NEED_SOLVER`` only the watches are filled. A failed robot (with reallocation) keeps its
-    input role and is sent to its post. ``packed``: ``n_home`` rows of ``H_COUNT`` columns,
-    then the opponents' x, y."""
+          goalie: int, w: F64, c: F64) -> tuple[int, int, int, int, I64, F64]:  # fmt: skip
+    """One frame with the ball seen: (status, the kicker's id, the mode, how many robots failed,
+    and every home robot's row of integers and floats: its watch, role and plan). Status 0:
+    planned; with ``NEED_SOLVER`` only the watches (and a failed robot's post) are filled. A
+    failed robot (with reallocation) keeps its input role and is sent to its post. ``packed``:
+    ``n_home`` rows of ``H_COUNT`` columns, then the opponents' x, y; ``wi`` and ``wf`` are the
+    rows of the frame before."""
     n = n_home
     home = packed[: n * H_COUNT].reshape(n, H_COUNT)
     opponents = packed[n * H_COUNT :].reshape(-1, 2)
-    oi, of = monitor(home, told, opponents, wi, wf, t_ns, restart, True, bx, by, c)
-    roles = np.empty(n, dtype=np.int64)
-    rows = np.zeros((n, T_COUNT))
+    oi = np.empty((n, WI_COUNT), dtype=np.int64)
+    of = np.empty((n, WF_COUNT))
+    monitor(home, opponents, wi, wf, t_ns, restart, True, bx, by, c, oi, of)
+    current = np.empty(n, dtype=np.int64)
     planned = np.empty(n, dtype=np.int64)
     n_planned = 0
+    failed = 0
     for i in range(n):
+        current[i] = wi[i, WI_ROLE]
+        oi[i, WI_COMMAND], of[i, WF_TARGET_X], of[i, WF_TARGET_Y] = HALT, 0.0, 0.0
+        if oi[i, WI_HEALTH] == FAILED:
+            failed += 1
         if reallocation and oi[i, WI_HEALTH] == FAILED:
-            roles[i] = int(home[i, H_ROLE])
-            rows[i, 0] = 1.0  # goto
-            rows[i, 1], rows[i, 2] = _post(home, i, anchors)
+            oi[i, WI_ROLE], oi[i, WI_COMMAND] = int(home[i, H_ROLE]), GOTO
+            of[i, WF_TARGET_X], of[i, WF_TARGET_Y] = _post(home, i, anchors)
         else:
-            roles[i] = current[i] if reallocation else int(home[i, H_ROLE])
+            oi[i, WI_ROLE] = current[i] if reallocation else int(home[i, H_ROLE])
             planned[n_planned] = i
             n_planned += 1
     available = planned[:n_planned]
@@ -247,12 +259,49 @@ def frame(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, packed: F64, n_hom
         and n_planned > 0
         and not held_is_best(home, available, current, priority, anchors, goalie, bonus_m)
     ):
-        return NEED_SOLVER, oi, of, roles, rows, -1, 0
+        return NEED_SOLVER, -1, 0, failed, oi, of
+    kicker, mode = _plan(xs, ys, grid, base, masks, home, opponents, oi, of, available,
+                         bx, by, bvx, bvy, previous_kicker, previous_mode, reallocation,
+                         penalty_m, goalie, w, c)  # fmt: skip
+    return 0, kicker, mode, failed, oi, of
+
+
+@nb.njit(cache=True)
+def plan_given(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, packed: F64, n_home: int,
+               oi: I64, of: F64, roles: I64s, bx: float, by: float, bvx: float, bvy: float,
+               previous_kicker: int, previous_mode: int, penalty_m: float, goalie: int, w: F64,
+               c: F64) -> tuple[int, int]:  # fmt: skip
+    """Algorithm 1 with the roles the reference's assignment gave (``roles``: a ``ROLE_ORDER``
+    index per home robot, -1 for a robot left out), into ``frame``'s rows ``oi`` and ``of``
+    (reallocation on): the kicker's id and the mode."""
+    n = n_home
+    home = packed[: n * H_COUNT].reshape(n, H_COUNT)
+    opponents = packed[n * H_COUNT :].reshape(-1, 2)
+    planned = np.empty(n, dtype=np.int64)
+    n_planned = 0
+    for i in range(n):
+        if roles[i] >= 0:
+            oi[i, WI_ROLE] = roles[i]
+            planned[n_planned] = i
+            n_planned += 1
+    return _plan(xs, ys, grid, base, masks, home, opponents, oi, of, planned[:n_planned],
+                 bx, by, bvx, bvy, previous_kicker, previous_mode, True, penalty_m, goalie, w,
+                 c)  # fmt: skip
+
+
+@nb.njit(cache=True)
+def _plan(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, home: F64, opponents: F64,
+          oi: I64, of: F64, planned: I64s, bx: float, by: float, bvx: float, bvy: float,
+          previous_kicker: int, previous_mode: int, reallocation: bool, penalty_m: float,
+          goalie: int, w: F64, c: F64) -> tuple[int, int]:  # fmt: skip
+    """Algorithm 1 for the ``planned`` robots in the roles ``oi`` gives them (a doubted robot's
+    kick claim penalised with reallocation), their plans into ``oi`` and ``of``."""
+    n_planned = planned.shape[0]
     table = np.zeros((n_planned + opponents.shape[0], 5))
     for k in range(n_planned):
         i = planned[k]
         table[k, 0], table[k, 1] = home[i, H_X], home[i, H_Y]
-        table[k, 2], table[k, 3] = roles[i], home[i, H_ID]
+        table[k, 2], table[k, 3] = oi[i, WI_ROLE], home[i, H_ID]
         health = oi[i, WI_HEALTH]
         if reallocation and health in (SUSPECT, LOCKED, KICK_INEFFECTIVE):
             table[k, 4] = penalty_m
@@ -265,5 +314,6 @@ def frame(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, packed: F64, n_hom
     )  # fmt: skip
     for k in range(n_planned):
         i = planned[k]
-        rows[i, 0], rows[i, 1], rows[i, 2] = out[k, 0], out[k, 1], out[k, 2]
-    return 0, oi, of, roles, rows, kicker, mode
+        oi[i, WI_COMMAND] = int(out[k, 0])
+        of[i, WF_TARGET_X], of[i, WF_TARGET_Y] = out[k, 1], out[k, 2]
+    return kicker, mode

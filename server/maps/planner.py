@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Collection, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
@@ -113,10 +113,7 @@ def plan_step(
     params = field_params(params, world.field)  # the field's distances (field_scale.py)
     memory = memory or _NO_MEMORY
     if use_fast and world.ball is not None:
-        # Imported here, not at the top: the reference alone never loads numba.
-        from server.maps import fast_frame  # noqa: PLC0415
-
-        plan, next_memory = fast_frame.step(world, params, memory, start_ns)
+        plan, next_memory = (_fast_step or _load_fast_step())(world, params, memory, start_ns)
         if not inspect:
             return PlanResult(plan, next_memory, None)
         reallocated = next_memory.roles if params.reallocation >= 0.5 else None
@@ -151,6 +148,20 @@ def plan_step(
         planned = world if reallocated is None else _with_roles(world, reallocated)
         return PlanResult(plan, next_memory, inspect_fields(planned, params, memory, inspect))
     return PlanResult(plan, next_memory, None)
+
+
+FastStep = Callable[[WorldState, Params, PlannerMemory, int], tuple[Plan, PlannerMemory]]
+_fast_step: FastStep | None = None
+"""``fast_frame.step`` once loaded (an import statement per frame costs a plan's tenth)."""
+
+
+def _load_fast_step() -> FastStep:
+    global _fast_step  # noqa: PLW0603 (loaded once, on first use)
+    # Imported here, not at the top: the reference alone never loads numba.
+    from server.maps import fast_frame  # noqa: PLC0415
+
+    _fast_step = fast_frame.step
+    return _fast_step
 
 
 def fields_as_planned(

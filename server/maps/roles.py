@@ -65,6 +65,7 @@ def assign_roles(
     params: Params,
     *,
     use_fast: bool = False,
+    held_checked: bool = False,
 ) -> dict[int, Role]:
     """The role of every available (not failed) robot this frame.
 
@@ -72,7 +73,8 @@ def assign_roles(
     ``PRIORITY`` order, as many as there are robots available. ``held`` is last frame's
     assignment (a robot not in it holds its input role). ``use_fast`` checks the held roles with
     the numba kernel (the same answer; the reference's loop costs more than the rest of a fast
-    plan)."""
+    plan); ``held_checked`` says the caller has found the held roles not certainly best already
+    (the fast frame's kernel, which asks the same question), so the solver decides at once."""
     available = [r for r in home if health.get(r.id, RobotHealth.OK) is not RobotHealth.FAILED]
     if not available:
         return {}
@@ -83,7 +85,9 @@ def assign_roles(
         team.pop()  # the team keeps its size: the last role gives way to the goal
     team = team[: len(available)]
     points = anchors(spec)
-    if _held_is_best(points, available, current, team, params.role_hysteresis_m, use_fast):
+    if not held_checked and _held_is_best(
+        points, available, current, team, params.role_hysteresis_m, use_fast
+    ):
         return {r.id: current[r.id] for r in available}
     roles: dict[int, Role] = {}
     if team and team[0] is Role.GOALIE:

@@ -86,6 +86,7 @@ def _decoded(world: WorldState, body: Any) -> PlannerMemory:
     none = [0, 0, 0, 0, 0]
     ints = [none] * len(ids)
     floats: list[list[Any]] = [none] * len(ids)
+    told_at: list[list[Any]] = [[-1, -1.0, -1.0]] * len(ids)
     for key, watch in _pairs(watches_v):
         if watch.__class__ is not dict or watch.get("t") != _WATCH:
             raise _ShapeError
@@ -97,7 +98,6 @@ def _decoded(world: WorldState, body: Any) -> PlannerMemory:
             if kick_best.__class__ is dict:  # not yet the kicker: an infinity, tagged
                 kick_best = _number(kick_best)
             floats[i] = [ax, ay, lx, ly, kick_best]
-    rows: list[list[Any]] = [[-1.0, -1.0, -1.0]] * len(ids)
     told: dict[int, RobotPlan] = {}
     for key, plan in _pairs(told_v):
         if plan.__class__ is not dict or plan.get("t") != _PLAN:
@@ -111,15 +111,19 @@ def _decoded(world: WorldState, body: Any) -> PlannerMemory:
         )  # fmt: skip
         i = index.get(key)
         if i is not None:
-            rows[i] = [_COMMAND_CODE[command_v], x_m, y_m]
+            told_at[i] = [_COMMAND_CODE[command_v], x_m, y_m]
     held = {key: _ROLES[_enum(role, _ROLE_TAG)] for key, role in _pairs(roles_v)}
-    current = np.array([_ROLE_INDEX[held.get(r.id, r.role)] for r in world.home], dtype=np.int64)
+    # The kernel's rows: the watch, then the role held and the command told (integers), the
+    # target told (floats).
+    int_rows = [
+        [*watch, _ROLE_INDEX[held.get(r.id, r.role)], told_at[i][0]]
+        for i, (r, watch) in enumerate(zip(world.home, ints, strict=True))
+    ]
+    float_rows = [[*watch, *told_at[i][1:]] for i, watch in enumerate(floats)]
     watches = ArrayWatches(
         ids,
-        np.array(ints, dtype=np.int64).reshape(len(ids), kf.WI_COUNT),
-        _floats(floats, kf.WF_COUNT),
-        _floats(rows, 3),
-        current,
+        np.array(int_rows, dtype=np.int64).reshape(len(ids), kf.WI_COUNT),
+        _floats(float_rows, kf.WF_COUNT),
         told,
         held,
     )
