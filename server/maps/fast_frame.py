@@ -48,6 +48,7 @@ _PRIORITY = np.array([PRIORITY.index(role) for role in el.ROLE_ORDER], dtype=np.
 _ROLES = el.ROLE_ORDER
 _new = tuple.__new__
 """Builds a NamedTuple from a tuple without its keyword-parsing ``__new__`` (a hot loop)."""
+assert (kf.WI_HEALTH, kf.WI_ROLE, kf.WI_COMMAND, kf.WF_TARGET_X, kf.WF_TARGET_Y) == (1, 5, 6, 5, 6)
 
 
 @lru_cache(maxsize=16)
@@ -64,8 +65,14 @@ class ArrayWatches(Mapping[int, Watch]):
 
     __slots__ = ("floats", "held", "ids", "ints", "told")
 
-    def __init__(self, ids: tuple[int, ...], ints: I64, floats: F64,
-                 told: Mapping[int, RobotPlan], held: Mapping[int, Role] | None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        ids: tuple[int, ...],
+        ints: I64,
+        floats: F64,
+        told: Mapping[int, RobotPlan],
+        held: Mapping[int, Role] | None,
+    ) -> None:
         self.ids, self.ints, self.floats = ids, ints, floats
         self.told, self.held = told, held
         """The memory's ``told`` and ``roles`` built from the rows (identity tells the next
@@ -105,7 +112,8 @@ def memory_rows(
                                       watch.kick_since_ns, watch.cooldown_until_ns)  # fmt: skip
             floats[i, : kf.WF_WATCH] = (watch.anchor_x_m, watch.anchor_y_m, watch.last_x_m,
                                         watch.last_y_m, watch.kick_best_m)  # fmt: skip
-        ints[i, kf.WI_ROLE] = _ROLE_INDEX[robot.role if held is None else held.get(robot.id, robot.role)]
+        role = robot.role if held is None else held.get(robot.id, robot.role)
+        ints[i, kf.WI_ROLE] = _ROLE_INDEX[role]
         plan = None if told is None else told.get(robot.id)
         ints[i, kf.WI_COMMAND] = -1 if plan is None else _COMMAND_CODE[plan.command]
         if plan is not None:
@@ -129,11 +137,11 @@ def step(
     previous = memory.watches
     if (
         previous.__class__ is ArrayWatches
-        and previous.ids == ids  # type: ignore[attr-defined]
-        and memory.told is previous.told  # type: ignore[attr-defined]
-        and held is previous.held  # type: ignore[attr-defined]
+        and previous.ids == ids
+        and memory.told is previous.told
+        and held is previous.held
     ):
-        ints, floats = previous.ints, previous.floats  # type: ignore[attr-defined]
+        ints, floats = previous.ints, previous.floats
         fast = True
     else:
         fast = False
@@ -157,19 +165,21 @@ def step(
         _anchors(spec), _GOALIE, weights, control,
     )  # fmt: skip
     if status == kf.NEED_SOLVER:
-        health = {r.id: HEALTH_ORDER[h] for r, h in zip(home_robots, ints[:, kf.WI_HEALTH].tolist())}
+        codes = ints[:, kf.WI_HEALTH].tolist()
+        health = {r.id: HEALTH_ORDER[h] for r, h in zip(home_robots, codes, strict=True)}
         given = assign_roles(spec, home_robots, health, held or {}, params, held_checked=True)
-        roles = np.array([_ROLE_INDEX[given[i]] if i in given else -1 for i in ids], dtype=np.int64)
+        roles = np.array([_ROLE_INDEX[given[i]] if i in given else -1 for i in ids], np.int64)
         kicker, mode = kf.plan_given(
             xs, ys, grid, base, masks, packed, len(ids), ints, floats, roles,
             ball.x_m, ball.y_m, ball.vx_mps, ball.vy_mps, previous_kicker, previous_mode,
             params.kicker_penalty_m, _GOALIE, weights, control,
         )  # fmt: skip
+    # The columns by number (asserted below): a module attribute per look-up costs a tenth here.
     robots = tuple(
         [
-            _new(RobotPlan, (robot_id, _ROLES[i[kf.WI_ROLE]], _COMMANDS[i[kf.WI_COMMAND]],
-                             f[kf.WF_TARGET_X], f[kf.WF_TARGET_Y], HEALTH_ORDER[i[kf.WI_HEALTH]]))
-            for robot_id, i, f in zip(ids, ints.tolist(), floats.tolist())
+            _new(RobotPlan,
+                 (robot_id, _ROLES[i[5]], _COMMANDS[i[6]], f[5], f[6], HEALTH_ORDER[i[1]]))
+            for robot_id, i, f in zip(ids, ints.tolist(), floats.tolist(), strict=True)
         ]
     )  # fmt: skip
     plan = _new(
@@ -177,14 +187,12 @@ def step(
         (_MODES[mode], None if kicker < 0 else kicker, robots,
          (time.perf_counter_ns() - start_ns) / 1000.0, ()),
     )  # fmt: skip
-    told_map = dict(zip(ids, robots))
+    told_map = dict(zip(ids, robots, strict=True))
     next_roles: Mapping[int, Role] | None = held
     if reallocation and not (
         # The usual frame: last frame's roles, for the same robots, none failed then or now.
         fast and status == 0 and held is not None and len(held) == len(ids) and failed == 0
     ):
-        next_roles = {
-            r.id: r.role for r in robots if r.health is not RobotHealth.FAILED
-        }
+        next_roles = {r.id: r.role for r in robots if r.health is not RobotHealth.FAILED}
     watches = ArrayWatches(ids, ints, floats, told_map, next_roles)
     return plan, _new(PlannerMemory, (plan.mode, plan.kicker, watches, t_ns, told_map, next_roles))

@@ -16,6 +16,7 @@ import math
 
 import numba as nb
 import numpy as np
+import numpy.typing as npt
 
 from server.maps.kernel_args import (
     C_AREA_DEPTH,
@@ -38,7 +39,20 @@ from server.maps.kernel_args import (
     W_KICK_OPPONENT_HEIGHT,
     W_KICK_OPPONENT_RADIUS,
 )
-from server.maps.kernels_elements import F64, I64, Bools, add_cone, cones, running_max, shadow
+from server.maps.kernels_elements import (
+    F64,
+    I64,
+    Bools,
+    add_cone,
+    add_disc,
+    clear_disc,
+    cones,
+    disc_cells,
+    disc_set,
+    running_max,
+    shadow,
+    stamp_disc,
+)
 
 
 @nb.njit(cache=True)
@@ -107,57 +121,63 @@ def kick_to(xs: F64, ys: F64, grid: F64, base: F64, opponents: F64, bx: float, b
 
 
 @nb.njit(cache=True)
-def _placed_cones(xs: F64, ys: F64, grid: F64, n_home: int, height: float,
-                  radius: float) -> tuple[F64, I64]:  # fmt: skip
-    """Room for one personal region per home robot at its handed-out target (filled by
-    ``_place``): values row j and box j, as ``cones`` stores them."""
-    rows = min(ys.shape[0], int(2.0 * radius / grid[3]) + 5)
-    columns = min(xs.shape[0], int(2.0 * radius / grid[2]) + 5)
-    return np.zeros((n_home, rows * columns)), np.zeros((n_home, 5), dtype=np.int64)
+def _add_others(regions: F64, values: F64, spans: I64, rows: I64, n: int, skip: int) -> None:
+    """Every disc of the set but ``skip``'s, in world order (home robots, then opponents)."""
+    for j in range(n):
+        if j != skip:
+            add_disc(regions, values, spans, rows, j)
 
 
 @nb.njit(cache=True)
-def _place(values: F64, boxes: I64, j: int, xs: F64, ys: F64, grid: F64, x: float, y: float,
-           height: float, radius: float) -> None:  # fmt: skip
-    point = np.empty((1, 2))
-    point[0, 0], point[0, 1] = x, y
-    one, box = cones(xs, ys, grid, point, 0, 1, height, radius)
-    values[j, : one.shape[0]] = one
-    boxes[j] = box[0]
-
-
-@nb.njit(cache=True)
-def _add_home(regions: F64, values: F64, boxes: I64, p_values: F64, p_boxes: I64,
-              is_placed: Bools, n_home: int, skip: int) -> None:  # fmt: skip
-    """Every home robot's region but ``skip``'s, in world order: at its target if placed."""
-    for j in range(n_home):
-        if j == skip:
-            continue
-        if is_placed[j]:
-            add_cone(regions, p_values[j], p_boxes, j)
-        else:
-            add_cone(regions, values, boxes, j)
-
-
-@nb.njit(cache=True)
-def _clear(regions: F64, boxes: I64, p_boxes: I64, is_placed: Bools, n_home: int, n: int,
-           skip: int) -> None:  # fmt: skip
-    """Zero what ``_add_home`` and the opponents' regions added, box by box; all at once when
-    the boxes cover the grid (a memset beats clearing overlapping boxes)."""
+def _clear(regions: F64, spans: I64, rows: I64, n: int, skip: int) -> None:
+    """Zero what ``_add_others`` added, disc by disc; all at once when the discs cover the grid
+    (a memset beats clearing overlapping discs)."""
     covered = 0
     for j in range(n):
-        box = p_boxes[j] if j < n_home and is_placed[j] else boxes[j]
-        covered += (box[1] - box[0] + 1) * (box[3] - box[2] + 1)
+        if j != skip:
+            covered += disc_cells(spans, rows, j)
     if covered >= regions.size:
         regions[:] = 0.0
         return
     for j in range(n):
-        if j == skip:
-            continue
-        box = p_boxes[j] if j < n_home and is_placed[j] else boxes[j]
-        for iy in range(box[0], box[1] + 1):
-            for ix in range(box[2], box[3] + 1):
-                regions[iy, ix] = 0.0
+        if j != skip:
+            clear_disc(regions, spans, rows, j)
+
+
+@nb.njit(cache=True)
+def _attack_total(field: F64, fixed: F64, regions: F64, mask: F64, count: npt.NDArray[np.int32],
+                  own_shadow: Bools, path_height: float, xs: F64, ys: F64, fx: float, fy: float,
+                  dish: float) -> None:  # fmt: skip
+    """Algorithm 3's sum for one focal robot, every cell, in the reference's order: base, the
+    other robots' regions, the position mask, clear path (a cell hidden by any occluder but the
+    robot itself), the dish. A pass of its own, apart from the choice, so it vectorises."""
+    ny, nx = field.shape
+    for iy in range(ny):
+        dy = ys[iy] - fy
+        dy2 = dy * dy
+        row, fixed_row, region_row = field[iy], fixed[iy], regions[iy]
+        mask_row, count_row, shadow_row = mask[iy], count[iy], own_shadow[iy]
+        for ix in range(nx):
+            dx = xs[ix] - fx
+            total = (fixed_row[ix] + region_row[ix]) + mask_row[ix]
+            hidden = count_row[ix] - shadow_row[ix]
+            total = total + (path_height if hidden > 0 else 0.0)
+            row[ix] = total + dish * (dx * dx + dy2)
+
+
+@nb.njit(cache=True)
+def _defend_total(field: F64, fixed: F64, regions: F64, xs: F64, ys: F64, fx: float, fy: float,
+                  dish: float) -> None:  # fmt: skip
+    """Algorithm 4's sum for one focal robot: base and the opponents' regions (``fixed``), the
+    other home robots' negative regions, the negative dish; in the reference's order."""
+    ny, nx = field.shape
+    for iy in range(ny):
+        dy = ys[iy] - fy
+        dy2 = dy * dy
+        row, fixed_row, region_row = field[iy], fixed[iy], regions[iy]
+        for ix in range(nx):
+            dx = xs[ix] - fx
+            row[ix] = (fixed_row[ix] + region_row[ix]) + dish * (dx * dx + dy2)
 
 
 @nb.njit(cache=True)
@@ -168,12 +188,13 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
     """Algorithm 3 (attack: lowest cell) or 4 (defence: highest) for each focal robot in turn,
     into rows 1.. of ``cells`` and ``targets``. ``placed``/``is_placed`` (home robots) and
     ``taken`` (the first ``n_taken`` rows) are what was handed out before; each choice adds to
-    them."""
+    them. A home robot's region is at its handed-out target once it has one, so the disc set
+    holds one region per robot, moved when the robot is placed."""
     ny, nx = base.shape
     n = points.shape[0]
     if attack:
         height, radius = w[W_ATTACK_ROBOT_HEIGHT], w[W_ATTACK_ROBOT_RADIUS]
-        values, boxes = cones(xs, ys, grid, points, 0, n, height, radius)
+        n_discs = n
         shadows = np.zeros((n, ny, nx), dtype=np.bool_)
         count = np.zeros((ny, nx), dtype=np.int32)
         for j in range(n):
@@ -187,57 +208,50 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
         dish = w[W_ATTACK_DISH]
     else:
         height, radius = w[W_DEFEND_HOME_HEIGHT], w[W_DEFEND_HOME_RADIUS]
-        opp_values, opp_boxes = cones(
-            xs,
-            ys,
-            grid,
-            points,
-            n_home,
-            n,
-            w[W_DEFEND_OPPONENT_HEIGHT],
-            w[W_DEFEND_OPPONENT_RADIUS],
-        )
-        opponent_regions = np.zeros((ny, nx))
+        n_discs = n_home
+        opponent_radius = w[W_DEFEND_OPPONENT_RADIUS]
+        o_values, o_spans, o_rows = disc_set(xs, ys, grid, n - n_home, opponent_radius)
+        fixed = base.copy()
         for j in range(n - n_home):
-            add_cone(opponent_regions, opp_values, opp_boxes, j)
-        fixed = np.empty((ny, nx))
-        for iy in range(ny):
-            for ix in range(nx):
-                fixed[iy, ix] = base[iy, ix] + opponent_regions[iy, ix]
-        values, boxes = cones(xs, ys, grid, points, 0, n_home, height, radius)
+            ox, oy = points[n_home + j, 0], points[n_home + j, 1]
+            stamp_disc(o_values, o_spans, o_rows, j, xs, ys, grid, ox, oy,
+                       w[W_DEFEND_OPPONENT_HEIGHT], opponent_radius)  # fmt: skip
+        if n > n_home:
+            # base + (the opponents' regions summed in order), as the reference adds them
+            opponent_regions = np.zeros((ny, nx))
+            for j in range(n - n_home):
+                add_disc(opponent_regions, o_values, o_spans, o_rows, j)
+            for iy in range(ny):
+                for ix in range(nx):
+                    fixed[iy, ix] = base[iy, ix] + opponent_regions[iy, ix]
         shadows = np.zeros((1, 1, 1), dtype=np.bool_)
         count = np.zeros((1, 1), dtype=np.int32)
         dish = w[W_DEFEND_DISH]
-    p_values, p_boxes = _placed_cones(xs, ys, grid, n_home, height, radius)
-    for j in range(n_home):
-        if is_placed[j]:
-            _place(p_values, p_boxes, j, xs, ys, grid, placed[j, 0], placed[j, 1], height, radius)
+    values, spans, rows = disc_set(xs, ys, grid, n_discs, radius)
+    for j in range(n_discs):
+        at = placed if j < n_home and is_placed[j] else points
+        stamp_disc(values, spans, rows, j, xs, ys, grid, at[j, 0], at[j, 1], height, radius)
     regions = np.zeros((ny, nx))
+    field = np.empty((ny, nx))
     path_height = w[W_CLEAR_PATH_HEIGHT]
     sign = 1.0 if attack else -1.0  # attack takes the lowest cell, defence the highest
     for f in range(focal.shape[0]):
         i = focal[f]
-        _add_home(regions, values, boxes, p_values, p_boxes, is_placed, n_home, i)
-        if attack:
-            for j in range(n_home, n):
-                add_cone(regions, values, boxes, j)
+        _add_others(regions, values, spans, rows, n_discs, i)
         role = roles[f]
         fx, fy = points[i, 0], points[i, 1]
+        if attack:
+            _attack_total(field, fixed, regions, masks[role], count, shadows[i], path_height,
+                          xs, ys, fx, fy, dish)  # fmt: skip
+        else:
+            _defend_total(field, fixed, regions, xs, ys, fx, fy, dish)
+        if keep:
+            totals[f + 1] = field
         best, best_iy, best_ix = math.inf, -1, -1
         any_best, any_iy, any_ix = math.inf, 0, 0
         for iy in range(ny):
-            dy = ys[iy] - fy
             for ix in range(nx):
-                dx = xs[ix] - fx
-                total = fixed[iy, ix] + regions[iy, ix]
-                if attack:
-                    total = total + masks[role, iy, ix]
-                    hidden = count[iy, ix] - shadows[i, iy, ix]
-                    total = total + (path_height if hidden > 0 else 0.0)
-                total = total + dish * (dx * dx + dy * dy)
-                if keep:
-                    totals[f + 1, iy, ix] = total
-                score = sign * total
+                score = sign * field[iy, ix]
                 if score < any_best:
                     any_best, any_iy, any_ix = score, iy, ix
                 if score < best:
@@ -255,9 +269,9 @@ def goto_cells(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, points: F64, 
         if f + 1 == focal.shape[0]:
             is_placed[i] = True
             break  # the last robot: no one is left to see its region at its target
-        _clear(regions, boxes, p_boxes, is_placed, n_home, n if attack else n_home, i)
+        _clear(regions, spans, rows, n_discs, i)
         is_placed[i] = True
-        _place(p_values, p_boxes, i, xs, ys, grid, tx, ty, height, radius)
+        stamp_disc(values, spans, rows, i, xs, ys, grid, tx, ty, height, radius)
 
 
 @nb.njit(cache=True)

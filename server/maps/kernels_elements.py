@@ -194,3 +194,85 @@ def shadow(out: Bools, j: int, count: npt.NDArray[np.int32], xs: F64, ys: F64, g
                 if _occludes(xs, ys, ix, iy, bx, by, wx, wy, r2):
                     out[j, iy, ix] = True
                     count[iy, ix] += 1
+
+
+# Personal regions as discs: a cone per slot, stored row by row over the cells its circle can
+# reach (a chord of the box ``cones`` stores, about half of it), so computing a region and adding
+# it touch half the cells. A disc set is (values, spans, rows): slot j's values at
+# values[j, start:], each of its rows rows[j, 0] <= iy <= rows[j, 1] as spans[j, iy - rows[j, 0]]
+# = (ix0, ix1, start). A cell left out is one whose value is exactly zero (its centre more than
+# a cell beyond the circle), so adding the spans gives the sums that adding whole grids gives
+# (an accumulator that starts at +0.0 is never -0.0, so adding a signed zero never changes it).
+
+
+@nb.njit(cache=True)
+def disc_set(xs: F64, ys: F64, grid: F64, slots: int, radius: float) -> tuple[F64, I64, I64]:
+    """Room for ``slots`` discs of ``radius`` (filled by ``stamp_disc``)."""
+    rows = min(ys.shape[0], int(2.0 * radius / grid[3]) + 5)
+    columns = min(xs.shape[0], int(2.0 * radius / grid[2]) + 5)
+    values = np.empty((slots, rows * columns))
+    return values, np.empty((slots, rows, 3), dtype=np.int64), np.zeros((slots, 2), dtype=np.int64)
+
+
+@nb.njit(cache=True)
+def stamp_disc(values: F64, spans: I64, rows: I64, j: int, xs: F64, ys: F64, grid: F64,
+               cx: float, cy: float, height: float, radius: float) -> None:  # fmt: skip
+    """Slot j: the personal region at (cx, cy), each value as ``cones`` computes it."""
+    ny, nx = ys.shape[0], xs.shape[0]
+    iy0 = max(0, math.floor((cy - radius - grid[1]) / grid[3]) - 1)
+    iy1 = min(ny - 1, math.floor((cy + radius - grid[1]) / grid[3]) + 1)
+    bx0 = max(0, math.floor((cx - radius - grid[0]) / grid[2]) - 1)
+    bx1 = min(nx - 1, math.floor((cx + radius - grid[0]) / grid[2]) + 1)
+    rows[j, 0], rows[j, 1] = iy0, iy1
+    at = 0
+    r2 = radius * radius
+    # A cell whose squared distance exceeds ``outside`` is beyond the radius in exact arithmetic
+    # (the factor outweighs r * r's rounding), so its sqrt rounds to at least the radius and
+    # its value is exactly zero: it is left out.
+    outside = r2 * (1.0 + 2.0**-50)
+    for iy in range(iy0, iy1 + 1):
+        dy = ys[iy] - cy
+        dy2 = dy * dy
+        # Half the chord at this row's centre, widened a cell each way, then trimmed to the
+        # cells inside.
+        half = math.sqrt(max(0.0, r2 - dy2))
+        ix0 = max(bx0, math.floor((cx - half - grid[0]) / grid[2]) - 1)
+        ix1 = min(bx1, math.floor((cx + half - grid[0]) / grid[2]) + 1)
+        while ix0 <= ix1 and (xs[ix0] - cx) * (xs[ix0] - cx) + dy2 > outside:
+            ix0 += 1
+        while ix1 >= ix0 and (xs[ix1] - cx) * (xs[ix1] - cx) + dy2 > outside:
+            ix1 -= 1
+        span = spans[j, iy - iy0]
+        span[0], span[1], span[2] = ix0, ix1, at
+        for ix in range(ix0, ix1 + 1):
+            dx = xs[ix] - cx
+            values[j, at] = height * max(0.0, 1.0 - math.sqrt(dx * dx + dy * dy) / radius)
+            at += 1
+
+
+@nb.njit(cache=True)
+def add_disc(acc: F64, values: F64, spans: I64, rows: I64, j: int) -> None:
+    iy0 = rows[j, 0]
+    for iy in range(iy0, rows[j, 1] + 1):
+        ix0, ix1, at = spans[j, iy - iy0, 0], spans[j, iy - iy0, 1], spans[j, iy - iy0, 2]
+        row = acc[iy]
+        for ix in range(ix0, ix1 + 1):
+            row[ix] += values[j, at + ix - ix0]
+
+
+@nb.njit(cache=True)
+def clear_disc(acc: F64, spans: I64, rows: I64, j: int) -> None:
+    iy0 = rows[j, 0]
+    for iy in range(iy0, rows[j, 1] + 1):
+        row = acc[iy]
+        for ix in range(spans[j, iy - iy0, 0], spans[j, iy - iy0, 1] + 1):
+            row[ix] = 0.0
+
+
+@nb.njit(cache=True)
+def disc_cells(spans: I64, rows: I64, j: int) -> int:
+    """How many cells slot j covers."""
+    count = 0
+    for k in range(rows[j, 1] - rows[j, 0] + 1):
+        count += spans[j, k, 1] - spans[j, k, 0] + 1
+    return count
