@@ -48,6 +48,7 @@ _PRIORITY = np.array([PRIORITY.index(role) for role in el.ROLE_ORDER], dtype=np.
 _ROLES = el.ROLE_ORDER
 _new = tuple.__new__
 """Builds a NamedTuple from a tuple without its keyword-parsing ``__new__`` (a hot loop)."""
+_empty, _INT = np.empty, np.int64
 assert (kf.WI_HEALTH, kf.WI_ROLE, kf.WI_COMMAND, kf.WF_TARGET_X, kf.WF_TARGET_Y) == (1, 5, 6, 5, 6)
 
 
@@ -158,11 +159,14 @@ def step(
     reallocation = params.reallocation >= 0.5
     previous_kicker = -1 if memory.kicker is None else memory.kicker
     previous_mode = -1 if memory.mode is None else _MODES.index(memory.mode)
-    status, kicker, mode, failed, ints, floats = kf.frame(
-        xs, ys, grid, base, masks, packed, len(ids), ints, floats, t_ns, restart,
+    n = len(ids)
+    last_ints, last_floats = ints, floats
+    ints, floats = _empty((n, kf.WI_COUNT), _INT), _empty((n, kf.WF_COUNT))
+    status, kicker, mode, failed = kf.frame(
+        xs, ys, grid, base, masks, packed, n, last_ints, last_floats, t_ns, restart,
         ball.x_m, ball.y_m, ball.vx_mps, ball.vy_mps, previous_kicker, previous_mode,
         reallocation, params.kicker_penalty_m, params.role_hysteresis_m, _PRIORITY,
-        _anchors(spec), _GOALIE, weights, control,
+        _anchors(spec), _GOALIE, weights, control, ints, floats,
     )  # fmt: skip
     if status == kf.NEED_SOLVER:
         codes = ints[:, kf.WI_HEALTH].tolist()
@@ -170,7 +174,7 @@ def step(
         given = assign_roles(spec, home_robots, health, held or {}, params, held_checked=True)
         roles = np.array([_ROLE_INDEX[given[i]] if i in given else -1 for i in ids], np.int64)
         kicker, mode = kf.plan_given(
-            xs, ys, grid, base, masks, packed, len(ids), ints, floats, roles,
+            xs, ys, grid, base, masks, packed, n, ints, floats, roles,
             ball.x_m, ball.y_m, ball.vx_mps, ball.vy_mps, previous_kicker, previous_mode,
             params.kicker_penalty_m, _GOALIE, weights, control,
         )  # fmt: skip

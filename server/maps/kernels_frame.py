@@ -224,9 +224,10 @@ def frame(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, packed: F64, n_hom
           wi: I64, wf: F64, t_ns: int, restart: bool,
           bx: float, by: float, bvx: float, bvy: float, previous_kicker: int, previous_mode: int,
           reallocation: bool, penalty_m: float, bonus_m: float, priority: I64s, anchors: F64,
-          goalie: int, w: F64, c: F64) -> tuple[int, int, int, int, I64, F64]:  # fmt: skip
-    """One frame with the ball seen: (status, the kicker's id, the mode, how many robots failed,
-    and every home robot's row of integers and floats: its watch, role and plan). Status 0:
+          goalie: int, w: F64, c: F64, oi: I64, of: F64) -> tuple[int, int, int, int]:  # fmt: skip
+    """One frame with the ball seen: (status, the kicker's id, the mode, how many robots failed),
+    and into ``oi`` and ``of`` every home robot's row of integers and floats: its watch, role and
+    plan (arrays the caller makes: numba's own would cost more to hand back). Status 0:
     planned; with ``NEED_SOLVER`` only the watches (and a failed robot's post) are filled. A
     failed robot (with reallocation) keeps its input role and is sent to its post. ``packed``:
     ``n_home`` rows of ``H_COUNT`` columns, then the opponents' x, y; ``wi`` and ``wf`` are the
@@ -234,8 +235,6 @@ def frame(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, packed: F64, n_hom
     n = n_home
     home = packed[: n * H_COUNT].reshape(n, H_COUNT)
     opponents = packed[n * H_COUNT :].reshape(-1, 2)
-    oi = np.empty((n, WI_COUNT), dtype=np.int64)
-    of = np.empty((n, WF_COUNT))
     monitor(home, opponents, wi, wf, t_ns, restart, True, bx, by, c, oi, of)
     current = np.empty(n, dtype=np.int64)
     planned = np.empty(n, dtype=np.int64)
@@ -259,11 +258,11 @@ def frame(xs: F64, ys: F64, grid: F64, base: F64, masks: F64, packed: F64, n_hom
         and n_planned > 0
         and not held_is_best(home, available, current, priority, anchors, goalie, bonus_m)
     ):
-        return NEED_SOLVER, -1, 0, failed, oi, of
+        return NEED_SOLVER, -1, 0, failed
     kicker, mode = _plan(xs, ys, grid, base, masks, home, opponents, oi, of, available,
                          bx, by, bvx, bvy, previous_kicker, previous_mode, reallocation,
                          penalty_m, goalie, w, c)  # fmt: skip
-    return 0, kicker, mode, failed, oi, of
+    return 0, kicker, mode, failed
 
 
 @nb.njit(cache=True)

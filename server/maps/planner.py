@@ -115,7 +115,7 @@ def plan_step(
     if use_fast and world.ball is not None:
         plan, next_memory = (_fast_step or _load_fast_step())(world, params, memory, start_ns)
         if not inspect:
-            return PlanResult(plan, next_memory, None)
+            return tuple.__new__(PlanResult, (plan, next_memory, None))
         reallocated = next_memory.roles if params.reallocation >= 0.5 else None
         planned = world if reallocated is None else _with_roles(world, reallocated)
         return PlanResult(plan, next_memory, inspect_fields(planned, params, memory, inspect))
