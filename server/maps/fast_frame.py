@@ -53,10 +53,22 @@ assert (kf.WI_HEALTH, kf.WI_ROLE, kf.WI_COMMAND, kf.WF_TARGET_X, kf.WF_TARGET_Y)
 
 
 @lru_cache(maxsize=16)
-def _anchors(spec: FieldSpec) -> F64:
-    """Every role's formation point, a row per ``ROLE_ORDER`` index."""
+def _anchors_of(spec: FieldSpec) -> F64:
     points = anchors(spec)
     return np.array([points[role] for role in el.ROLE_ORDER], dtype=np.float64)
+
+
+_last_anchors: list[tuple[FieldSpec, F64]] = []
+
+
+def _anchors(spec: FieldSpec) -> F64:
+    """Every role's formation point, a row per ``ROLE_ORDER`` index; the last field's found by
+    identity (hashing a FieldSpec every frame costs more than the look-up)."""
+    if _last_anchors and _last_anchors[0][0] is spec:
+        return _last_anchors[0][1]
+    found = _anchors_of(spec)
+    _last_anchors[:] = [(spec, found)]
+    return found
 
 
 class ArrayWatches(Mapping[int, Watch]):
@@ -133,7 +145,16 @@ def step(
     spec = world.field
     xs, ys, base, masks, grid, weights, control = frame_static(spec, params)
     home_robots = world.home
-    ids = tuple([r.id for r in home_robots])
+    # One flat list, one array: home rows then opponent rows (cheaper than one array each).
+    flat: list[float] = []
+    id_list = []
+    for r in home_robots:
+        flat += (r.x_m, r.y_m, r.age_ns, r.id, _ROLE_INDEX[r.role])
+        id_list.append(r.id)
+    for o in world.opponents:
+        flat += (o.x_m, o.y_m)
+    packed = np.array(flat, dtype=np.float64)
+    ids = tuple(id_list)
     held = memory.roles
     previous = memory.watches
     if (
@@ -147,13 +168,6 @@ def step(
     else:
         fast = False
         ints, floats = memory_rows(home_robots, previous, memory.told, held)
-    # One flat list, one array: home rows then opponent rows (cheaper than one array each).
-    flat: list[float] = []
-    for r in home_robots:
-        flat += (r.x_m, r.y_m, r.age_ns, r.id, _ROLE_INDEX[r.role])
-    for o in world.opponents:
-        flat += (o.x_m, o.y_m)
-    packed = np.array(flat, dtype=np.float64)
     last_t_ns, t_ns = memory.t_ns, world.t_ns
     restart = last_t_ns is None or t_ns - last_t_ns > GAP_NS or t_ns < last_t_ns
     reallocation = params.reallocation >= 0.5
