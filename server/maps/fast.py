@@ -8,7 +8,6 @@ equality on random worlds.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from functools import lru_cache
 
 import numpy as np
@@ -16,12 +15,12 @@ import numpy.typing as npt
 
 from server.field import FieldSpec, Grid64
 from server.maps import elements as el
-from server.maps import kernels, kernels_plan
+from server.maps import kernels
 from server.maps.goalie import goalie_plan
 from server.maps.kernel_args import kernel_arrays
 from server.maps.params import Params
 from server.maps.team import first_placed
-from server.world import Ball, Command, Mode, RobotPlan, Role, WorldState
+from server.world import Ball, Mode, Role, WorldState
 
 Point = tuple[float, float]
 F64 = npt.NDArray[np.float64]
@@ -67,64 +66,6 @@ def frame_static(spec: FieldSpec, params: Params) -> FrameStatic:
     found = _static(spec, params)
     _last_static[:] = [(spec, params, found)]
     return found
-
-
-_COMMANDS = (Command.HALT, Command.GOTO, Command.KICK)
-_MODES = (Mode.ATTACK, Mode.DEFEND)
-_GOALIE = el.ROLE_ORDER.index(Role.GOALIE)
-
-
-def plan_frame(
-    world: WorldState,
-    ball: Ball,
-    params: Params,
-    previous_mode: Mode | None,
-    previous_kicker: int | None,
-    penalties: Mapping[int, float] | None = None,
-    roles: Mapping[int, Role] | None = None,
-) -> tuple[tuple[RobotPlan, ...], int | None, Mode]:
-    """Algorithm 1 for a frame with the ball seen, in one kernel call: every robot's plan (world
-    order), the kicker and the mode. ``penalties`` (metres) are added to robots' kick claims;
-    ``roles``, if given, are the robots' roles this frame and the robots planned (the others
-    are left out, as reallocation leaves a failed robot out)."""
-    xs, ys, base, masks, grid, weights, control = frame_static(world.field, params)
-    home = world.home if roles is None else tuple(r for r in world.home if r.id in roles)
-    role_of = {r.id: r.role for r in home} if roles is None else roles
-    rows: list[float] = []
-    penalty = penalties or {}
-    for robot in home:
-        rows += (
-            robot.x_m,
-            robot.y_m,
-            _ROLE_INDEX[role_of[robot.id]],
-            robot.id,
-            penalty.get(robot.id, 0.0),
-        )
-    for opponent in world.opponents:
-        rows += (opponent.x_m, opponent.y_m, -1.0, -1.0, 0.0)
-    out, kicker, mode = kernels_plan.algorithm1(
-        xs,
-        ys,
-        grid,
-        base,
-        masks,
-        np.array(rows, dtype=np.float64).reshape(-1, 5),
-        len(home),
-        _GOALIE,
-        ball.x_m,
-        ball.y_m,
-        ball.vx_mps,
-        ball.vy_mps,
-        -1 if previous_kicker is None else previous_kicker,
-        -1 if previous_mode is None else _MODES.index(previous_mode),
-        weights,
-        control,
-    )
-    robots = tuple(
-        RobotPlan(robot.id, role_of[robot.id], _COMMANDS[int(row[0])], row[1], row[2])
-        for robot, row in zip(home, out.tolist(), strict=True)
-    )
-    return robots, (None if kicker < 0 else int(kicker)), _MODES[mode]
 
 
 _NO_TOTALS = np.zeros((1, 1, 1))

@@ -313,14 +313,12 @@ def warm_up(params: Params = DEFAULT_PARAMS) -> None:
         HomeRobot(1, -0.2, 0.0, 0.0, Role.CENTRE),
         HomeRobot(2, -0.6, 0.3, 0.0, Role.DEFENDER),
     )
-    for opponent_x_m in (0.4, 0.05):  # we control the ball, then they do
-        world = WorldState(Ball(0.1, 0.0), home, (Opponent(opponent_x_m, 0.0),))
-        plan_step(world, params)
-        # The frame whose roles the solver decides plans through Algorithm 1's own kernel.
-        from server.maps import fast  # noqa: PLC0415
-
-        assert world.ball is not None
-        fast.plan_frame(world, world.ball, params, None, None)
+    # The centre and the defender standing at each other's points: with reallocation on, the
+    # solver gives them each other's roles, and the kernel that plans with given roles compiles.
+    swapped = (home[0], replace(home[1], x_m=-0.7, y_m=0.3), replace(home[2], x_m=0.3, y_m=-0.2))
+    for team in (home, swapped):
+        for opponent_x_m in (0.4, 0.05):  # we control the ball, then they do
+            plan_step(WorldState(Ball(0.1, 0.0), team, (Opponent(opponent_x_m, 0.0),)), params)
 
 
 class Planner:
