@@ -149,18 +149,30 @@ def distance_from(spec: FieldSpec, focal: Point, slope_per_m: float) -> Grid64:
     return slope_per_m * _distance_from(spec, focal)
 
 
-def dish(spec: FieldSpec, focal: Point, per_m2: float) -> Grid64:
+def dish(spec: FieldSpec, focal: Point, per_m2: float, slope_per_m: float = 0.0) -> Grid64:
     """Distance from current position (Figure 5): "a field-wide virtual dish", lowest (0) at the
     focal point and rising with the square of the distance.
 
     A bowl rather than a cone, so that against the base field's linear ramp the best distance
     (ramp slope / (2 * per_m2)) moves smoothly with either weight; a cone against a ramp is all
-    or nothing at equal slopes (docs/planner.md, "No weight is a cliff")."""
+    or nothing at equal slopes (docs/planner.md, "No weight is a cliff"). ``slope_per_m`` adds a
+    cone (the kick-to field's, docs/planner.md "Where a kick goes")."""
     x_m, y_m = spec.cell_centres()
     dx = x_m - focal[0]
     dy = y_m - focal[1]
-    bowl: Grid64 = per_m2 * (dx * dx + dy * dy)
-    return bowl
+    d2 = dx * dx + dy * dy
+    if slope_per_m == 0.0:
+        bowl: Grid64 = per_m2 * d2
+        return bowl
+    cone_bowl: Grid64 = per_m2 * d2 + slope_per_m * np.sqrt(d2)
+    return cone_bowl
+
+
+def short_kick(spec: FieldSpec, focal: Point, height: float, radius_m: float) -> Grid64:
+    """Too short a kick: a cone of ``height`` at the focal point falling to 0 at ``radius_m``
+    (a personal region's shape, not memoised: the ball moves every frame)."""
+    cone: Grid64 = height * np.maximum(0.0, 1.0 - _distance_from(spec, focal) / radius_m)
+    return cone
 
 
 def high_value_continuation(field: Grid64, spec: FieldSpec, focal: Point, gain: float) -> Grid64:

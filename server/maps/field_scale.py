@@ -21,6 +21,8 @@ parameter has a kind (``PARAM_SCALES``):
   hysteresis and the kick penalty, the goal area): times the field's size ratio
   ``field_ratio``. A field with a defence area (a league
   geometry's) takes it as the goal area, grown by a robot's half width.
+- ``PER_M``: a cone's steepness (height per metre): divided by the ratio, so that it keeps its
+  proportion to the base field's ramp, a height over the field's length.
 - ``PER_M2``: a dish's steepness (height per square metre): divided by the ratio squared, so
   that the best distance against the base field's ramp (ramp slope / (2 * dish)) keeps its
   fraction of the field.
@@ -47,6 +49,7 @@ class Scale(StrEnum):
     REGION = "region"
     SPACING = "spacing"
     FIELD = "field"
+    PER_M = "per_m"
     PER_M2 = "per_m2"
     NONE = "none"
 
@@ -62,6 +65,10 @@ PARAM_SCALES: dict[str, Scale] = {
     "kick_opponent_radius_m": Scale.REGION,
     "kick_continuation_gain": Scale.NONE,
     "kick_dish_per_m2": Scale.PER_M2,
+    "kick_dish_slope_per_m": Scale.PER_M,
+    "kick_behind_gain": Scale.NONE,
+    "kick_short_height": Scale.NONE,
+    "kick_short_radius_m": Scale.FIELD,
     "attack_robot_height": Scale.NONE,
     "attack_robot_radius_m": Scale.SPACING,
     "position_mask_height": Scale.NONE,
@@ -130,6 +137,7 @@ def factors(spec: FieldSpec) -> dict[Scale, float]:
         Scale.REGION: cell_ratio(spec),
         Scale.SPACING: spacing_ratio(spec),
         Scale.FIELD: s,
+        Scale.PER_M: 1.0 / s,
         Scale.PER_M2: 1.0 / (s * s),
         Scale.NONE: 1.0,
     }

@@ -75,26 +75,36 @@ def kick_to_field(world: WorldState, ball: Point, params: Params) -> WorkingFiel
     """Algorithm 2: set base field; add each opposition robot's personal region; perform high
     value continuation from the ball; add the distance from the ball; select the lowest cell.
 
-    The continuation carries the opponents' regions only, "from the object to the boundary"
-    (§3.4): the base field is not carried, so open rays are not raised (docs/planner.md)."""
+    High value continuation runs "from the object to the boundary" (§3.4) over the field so far
+    (base and regions) and is split in two elements with their own weights: what the opponents'
+    regions raise above the base's running maximum (the shadow: nothing on an open ray), and the
+    base's own rise on the line back from the ball (behind the ball: nothing ahead of it). See
+    docs/planner.md, "Where a kick goes"."""
     spec = world.field
-    parts: list[tuple[str, Grid64]] = [("base field", el.base_field(spec, params))]
+    base = el.base_field(spec, params)
     opponents = [(opp.x_m, opp.y_m) for opp in world.opponents]
-    parts.append(
-        (
-            "opponent regions",
-            el.personal_regions(
-                spec, opponents, params.kick_opponent_height, params.kick_opponent_radius_m
-            ),
-        )
+    regions = el.personal_regions(
+        spec, opponents, params.kick_opponent_height, params.kick_opponent_radius_m
     )
-    parts.append(
+    running = el.high_value_continuation(base + regions, spec, ball, 1.0)
+    running_base = el.high_value_continuation(base, spec, ball, 1.0)
+    parts: list[tuple[str, Grid64]] = [
+        ("base field", base),
+        ("opponent regions", regions),
+        ("high value continuation", params.kick_continuation_gain * (running - running_base)),
         (
-            "high value continuation",
-            el.high_value_continuation(parts[1][1], spec, ball, params.kick_continuation_gain),
-        )
-    )
-    parts.append(("distance from ball", el.dish(spec, ball, params.kick_dish_per_m2)))
+            "distance from ball",
+            el.dish(spec, ball, params.kick_dish_per_m2, params.kick_dish_slope_per_m),
+        ),
+        (
+            "behind the ball",
+            params.kick_behind_gain * (running_base - base[spec.cell_of(*ball)]),
+        ),
+        (
+            "short kick",
+            el.short_kick(spec, ball, params.kick_short_height, params.kick_short_radius_m),
+        ),
+    ]
     return _add_up(FieldKind.KICK_TO, parts, "min")
 
 

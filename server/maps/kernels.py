@@ -33,10 +33,14 @@ from server.maps.kernel_args import (
     W_DEFEND_HOME_RADIUS,
     W_DEFEND_OPPONENT_HEIGHT,
     W_DEFEND_OPPONENT_RADIUS,
+    W_KICK_BEHIND_GAIN,
     W_KICK_CONTINUATION_GAIN,
     W_KICK_DISH,
     W_KICK_OPPONENT_HEIGHT,
     W_KICK_OPPONENT_RADIUS,
+    W_KICK_SHORT_HEIGHT,
+    W_KICK_SHORT_RADIUS,
+    W_KICK_SLOPE,
 )
 from server.maps.kernels_elements import F64, I64, Bools, add_cone, cones, running_max, shadow
 
@@ -80,8 +84,9 @@ def _free(x: float, y: float, taken: F64, n_taken: int, c: F64) -> bool:
 @nb.njit(cache=True)
 def kick_to(xs: F64, ys: F64, grid: F64, base: F64, opponents: F64, bx: float, by: float,
             fiy: int, fix: int, w: F64, totals: F64, keep: bool) -> tuple[int, int]:  # fmt: skip
-    """Algorithm 2's lowest cell: base + opponent regions, high value continuation of the
-    regions from the ball, then the dish at the ball."""
+    """Algorithm 2's lowest cell: base + opponent regions, high value continuation from the
+    ball (what the regions raise above the base's running maximum), the dish at the ball, then
+    the base's rise behind the ball and the cone against too short a kick."""
     ny, nx = base.shape
     values, boxes = cones(
         xs, ys, grid, opponents, 0, opponents.shape[0],
@@ -90,15 +95,24 @@ def kick_to(xs: F64, ys: F64, grid: F64, base: F64, opponents: F64, bx: float, b
     regions = np.zeros((ny, nx))
     for j in range(opponents.shape[0]):
         add_cone(regions, values, boxes, j)
-    running = running_max(regions, fiy, fix)
+    running = running_max(base + regions, fiy, fix)
+    running_base = running_max(base, fiy, fix)
+    base_at_ball = base[fiy, fix]
     gain, dish = w[W_KICK_CONTINUATION_GAIN], w[W_KICK_DISH]
+    slope, behind = w[W_KICK_SLOPE], w[W_KICK_BEHIND_GAIN]
+    short, short_radius = w[W_KICK_SHORT_HEIGHT], w[W_KICK_SHORT_RADIUS]
     best, best_iy, best_ix = math.inf, 0, 0
     for iy in range(ny):
         dy = ys[iy] - by
         for ix in range(nx):
             dx = xs[ix] - bx
             so_far = base[iy, ix] + regions[iy, ix]
-            total = (so_far + gain * running[iy, ix]) + dish * (dx * dx + dy * dy)
+            shadow = gain * (running[iy, ix] - running_base[iy, ix])
+            d2 = dx * dx + dy * dy
+            distance = math.sqrt(d2)
+            total = (so_far + shadow) + (dish * d2 + slope * distance)
+            total = total + behind * (running_base[iy, ix] - base_at_ball)
+            total = total + short * max(0.0, 1.0 - distance / short_radius)
             if keep:
                 totals[0, iy, ix] = total
             if total < best:

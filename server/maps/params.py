@@ -79,13 +79,31 @@ class Params:
         1.0, "kick_to", 0, 3, 0.05, "", "weight of high value continuation from the ball"
     )
     kick_dish_per_m2: float = _p(
-        3.0,
+        0.0,
         "kick_to",
         0,
         100,
         0.5,
         "u/m^2",
         "distance-from-ball dish (per m squared), kick-to field",
+    )
+    kick_dish_slope_per_m: float = _p(
+        8.0, "kick_to", 0, 100, 0.5, "u/m", "distance-from-ball cone (per m), kick-to field"
+    )
+    kick_behind_gain: float = _p(
+        1.0,
+        "kick_to",
+        0,
+        3,
+        0.05,
+        "",
+        "weight of the base field's rise on the line back from the ball (behind the ball)",
+    )
+    kick_short_height: float = _p(
+        20.0, "kick_to", 0, 300, 1, "u", "peak, at the ball, of the penalty on too short a kick"
+    )
+    kick_short_radius_m: float = _p(
+        0.25, "kick_to", 0.05, 1.5, 0.01, "m", "the shortest useful kick (the short penalty's reach)"
     )
     # Attack go-to field (Algorithm 3).
     attack_robot_height: float = _p(
