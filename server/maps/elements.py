@@ -175,6 +175,20 @@ def short_kick(spec: FieldSpec, focal: Point, height: float, radius_m: float) ->
     return cone
 
 
+def kick_back(spec: FieldSpec, focal: Point, height: float) -> Grid64:
+    """A kick back: ``height`` times how far the line from the focal point to a cell points
+    back towards the home goal line (the cosine of its angle from straight back; 0 for a line
+    level or forward). The kicker kicks at full speed, so the line is what matters, not the
+    distance."""
+    x_m, y_m = spec.cell_centres()
+    dx = x_m - focal[0]
+    dy = y_m - focal[1]
+    distance = np.sqrt(dx * dx + dy * dy)
+    safe = np.where(distance > 0.0, distance, 1.0)
+    back: Grid64 = height * np.where(distance > 0.0, np.maximum(0.0, -dx / safe), 0.0)
+    return back
+
+
 def high_value_continuation(field: Grid64, spec: FieldSpec, focal: Point, gain: float) -> Grid64:
     """High value continuation: outwards from the focal object to the field's boundary, each cell
     gets the highest value met on its line of sight from the focal cell (itself included).

@@ -67,6 +67,7 @@ PARAM_SCALES: dict[str, Scale] = {
     "kick_dish_per_m2": Scale.PER_M2,
     "kick_dish_slope_per_m": Scale.PER_M,
     "kick_behind_gain": Scale.NONE,
+    "kick_back_height": Scale.NONE,
     "kick_short_height": Scale.NONE,
     "kick_short_radius_m": Scale.FIELD,
     "attack_robot_height": Scale.NONE,

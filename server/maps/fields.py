@@ -100,6 +100,7 @@ def kick_to_field(world: WorldState, ball: Point, params: Params) -> WorkingFiel
             "behind the ball",
             params.kick_behind_gain * (running_base - base[spec.cell_of(*ball)]),
         ),
+        ("kick back", el.kick_back(spec, ball, params.kick_back_height)),
         (
             "short kick",
             el.short_kick(spec, ball, params.kick_short_height, params.kick_short_radius_m),

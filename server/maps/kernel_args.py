@@ -27,6 +27,7 @@ F64 = npt.NDArray[np.float64]
     W_KICK_BEHIND_GAIN,
     W_KICK_SHORT_HEIGHT,
     W_KICK_SHORT_RADIUS,
+    W_KICK_BACK,
     W_ATTACK_ROBOT_HEIGHT,
     W_ATTACK_ROBOT_RADIUS,
     W_CLEAR_PATH_HEIGHT,
@@ -38,7 +39,7 @@ F64 = npt.NDArray[np.float64]
     W_DEFEND_HOME_RADIUS,
     W_DEFEND_DISH,  # negative: "the negative distance from current position"
     W_COUNT,
-) = range(19)
+) = range(20)
 
 # Algorithm 1's thresholds and the field's geometry.
 (
@@ -67,6 +68,7 @@ def kernel_arrays(spec: FieldSpec, params: Params) -> tuple[F64, F64]:
     w[W_KICK_DISH] = params.kick_dish_per_m2
     w[W_KICK_SLOPE] = params.kick_dish_slope_per_m
     w[W_KICK_BEHIND_GAIN] = params.kick_behind_gain
+    w[W_KICK_BACK] = params.kick_back_height
     w[W_KICK_SHORT_HEIGHT] = params.kick_short_height
     w[W_KICK_SHORT_RADIUS] = params.kick_short_radius_m
     w[W_ATTACK_ROBOT_HEIGHT] = params.attack_robot_height

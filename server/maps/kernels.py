@@ -33,6 +33,7 @@ from server.maps.kernel_args import (
     W_DEFEND_HOME_RADIUS,
     W_DEFEND_OPPONENT_HEIGHT,
     W_DEFEND_OPPONENT_RADIUS,
+    W_KICK_BACK,
     W_KICK_BEHIND_GAIN,
     W_KICK_CONTINUATION_GAIN,
     W_KICK_DISH,
@@ -101,6 +102,7 @@ def kick_to(xs: F64, ys: F64, grid: F64, base: F64, opponents: F64, bx: float, b
     gain, dish = w[W_KICK_CONTINUATION_GAIN], w[W_KICK_DISH]
     slope, behind = w[W_KICK_SLOPE], w[W_KICK_BEHIND_GAIN]
     short, short_radius = w[W_KICK_SHORT_HEIGHT], w[W_KICK_SHORT_RADIUS]
+    back = w[W_KICK_BACK]
     best, best_iy, best_ix = math.inf, 0, 0
     for iy in range(ny):
         dy = ys[iy] - by
@@ -112,6 +114,10 @@ def kick_to(xs: F64, ys: F64, grid: F64, base: F64, opponents: F64, bx: float, b
             distance = math.sqrt(d2)
             total = (so_far + shadow) + (dish * d2 + slope * distance)
             total = total + behind * (running_base[iy, ix] - base_at_ball)
+            if distance > 0.0:
+                total = total + back * max(0.0, -dx / distance)
+            else:
+                total = total + back * 0.0
             total = total + short * max(0.0, 1.0 - distance / short_radius)
             if keep:
                 totals[0, iy, ix] = total

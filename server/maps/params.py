@@ -99,11 +99,20 @@ class Params:
         "",
         "weight of the base field's rise on the line back from the ball (behind the ball)",
     )
+    kick_back_height: float = _p(
+        0.0,
+        "kick_to",
+        0,
+        300,
+        1,
+        "u",
+        "penalty on a kick straight back towards our goal line (scaled by how backwards)",
+    )
     kick_short_height: float = _p(
-        20.0, "kick_to", 0, 300, 1, "u", "peak, at the ball, of the penalty on too short a kick"
+        0.0, "kick_to", 0, 300, 1, "u", "peak, at the ball, of the penalty on too short a kick"
     )
     kick_short_radius_m: float = _p(
-        0.25, "kick_to", 0.05, 1.5, 0.01, "m", "the shortest useful kick (the short penalty's reach)"
+        0.25, "kick_to", 0.05, 1.5, 0.01, "m", "the shortest useful kick (the short cone's reach)"
     )
     # Attack go-to field (Algorithm 3).
     attack_robot_height: float = _p(

@@ -652,6 +652,26 @@ export interface ParamsUpdate {
    */
   kick_dish_per_m2?: number;
   /**
+   * distance-from-ball cone (per m), kick-to field [u/m; group kick_to]
+   */
+  kick_dish_slope_per_m?: number;
+  /**
+   * weight of the base field's rise on the line back from the ball (behind the ball) [no unit; group kick_to]
+   */
+  kick_behind_gain?: number;
+  /**
+   * penalty on a kick straight back towards our goal line (scaled by how backwards) [u; group kick_to]
+   */
+  kick_back_height?: number;
+  /**
+   * peak, at the ball, of the penalty on too short a kick [u; group kick_to]
+   */
+  kick_short_height?: number;
+  /**
+   * the shortest useful kick (the short cone's reach) [m; group kick_to]
+   */
+  kick_short_radius_m?: number;
+  /**
    * peak of every other robot's region in the attack field [u; group attack]
    */
   attack_robot_height?: number;
