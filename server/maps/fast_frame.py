@@ -111,6 +111,15 @@ def _told_rows(ids: tuple[int, ...], told: Mapping[int, RobotPlan] | None) -> F6
     return rows
 
 
+def _held_over(ints: I64, gap_ns: int) -> I64:
+    """``health.held_over`` on the watch arrays (a copy: the memory's arrays are not changed)."""
+    out = ints.copy()
+    out[:, kf.WI_ANCHOR_T] += gap_ns
+    for column in (kf.WI_KICK_SINCE, kf.WI_COOLDOWN):
+        out[:, column] = np.where(out[:, column] >= 0, out[:, column] + gap_ns, -1)
+    return out
+
+
 def step(
     world: WorldState, params: Params, memory: PlannerMemory, start_ns: int
 ) -> tuple[Plan, PlannerMemory]:
@@ -146,7 +155,9 @@ def step(
         flat += (o.x_m, o.y_m)
     packed = np.array(flat, dtype=np.float64)
     last_t_ns, t_ns = memory.t_ns, world.t_ns
-    restart = last_t_ns is None or t_ns - last_t_ns > GAP_NS or t_ns < last_t_ns
+    restart = last_t_ns is None or t_ns < last_t_ns
+    if last_t_ns is not None and t_ns - last_t_ns > GAP_NS:
+        ints = _held_over(ints, t_ns - last_t_ns)
     reallocation = params.reallocation >= 0.5
     status, ints, floats, roles, rows, kicker, mode = kf.frame(
         xs, ys, grid, base, masks, packed, len(ids), told, ints, floats, current, t_ns, restart,

@@ -36,7 +36,9 @@ CONTACT_M = 0.18
 WALL_M = 0.10
 """Centre to wall: a robot this near a wall is in contact with it."""
 GAP_NS = 500_000_000
-"""Frames further apart than this (a restart's hold, a paused match) start every watch anew."""
+"""Frames further apart than this (a restart's hold, a paused match): the time between them is
+not played, so every watch's clocks move on by it (a robot is not stalling while held, and a
+dead robot's stall is not forgotten at each kick-off when goals come faster than ``FAIL_NS``)."""
 TELEPORT_M = 0.30
 """A robot that moved this far between two frames was placed by hand (a restart): start anew."""
 
@@ -74,7 +76,8 @@ def monitor(
     """Every home robot's watch after this frame, given the previous frame's watches, its time
     and what the previous plan told each robot."""
     t_ns = world.t_ns
-    restart = last_t_ns is None or t_ns - last_t_ns > GAP_NS or t_ns < last_t_ns
+    restart = last_t_ns is None or t_ns < last_t_ns
+    watches = held_over(watches, 0 if last_t_ns is None else t_ns - last_t_ns)
     out: dict[int, Watch] = {}
     ball = world.ball
     hypot = math.hypot  # the same float as math.dist, without building tuples (a hot loop)
@@ -136,6 +139,21 @@ def monitor(
             health = RobotHealth.SUSPECT
         out[robot.id] = Watch(health, ax, ay, at, x, y, kick_since, kick_best, cooldown)
     return out
+
+
+def held_over(watches: Watches, gap_ns: int) -> Watches:
+    """The watches with their clocks moved on by a gap of more than ``GAP_NS`` between two
+    frames (unplayed time); unchanged for a shorter one."""
+    if gap_ns <= GAP_NS:
+        return watches
+    return {
+        i: w._replace(
+            anchor_t_ns=w.anchor_t_ns + gap_ns,
+            kick_since_ns=w.kick_since_ns + gap_ns if w.kick_since_ns >= 0 else -1,
+            cooldown_until_ns=w.cooldown_until_ns + gap_ns if w.cooldown_until_ns >= 0 else -1,
+        )
+        for i, w in watches.items()
+    }
 
 
 def _in_contact(world: WorldState, robot_id: int, x_m: float, y_m: float) -> bool:

@@ -65,8 +65,10 @@ class PlannerMemory(NamedTuple):
     """The roles reallocation gave last frame."""
 
     def restarted(self) -> PlannerMemory:
-        """The memory after a restart: no mode or kicker, the robots' health and roles kept."""
-        return PlannerMemory(None, None, self.watches, None, None, self.roles)
+        """The memory after a restart: no mode or kicker, the robots' health and roles kept,
+        and the last frame's time and orders, so the monitor moves its clocks on over the hold
+        (``health.held_over``) instead of forgetting a dead robot's stall at every kick-off."""
+        return PlannerMemory(None, None, self.watches, self.t_ns, self.told, self.roles)
 
 
 _NO_MEMORY = PlannerMemory()

@@ -170,7 +170,7 @@ class Match:
 
     def kickoff(self, jitter_m: float = 0.0) -> None:
         """Ball on the centre spot, both teams on their kick-off spots, clock stopped."""
-        kickoff(self.physics, self.rng, jitter_m)
+        kickoff(self.physics, self.rng, jitter_m, frozenset(self.failed), self.keeper)
         self._restarted()
 
     def free_ball(self) -> None:

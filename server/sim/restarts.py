@@ -23,11 +23,34 @@ CLEAR_RADIUS_M = 0.2
 """A robot closer than this to a free-ball spot is moved away from it."""
 
 
-def kickoff(physics: Physics, rng: np.random.Generator, jitter_m: float = 0.0) -> None:
-    """Ball on the centre spot, both teams on their kick-off spots (each up to ``jitter_m`` off)."""
+def kickoff(
+    physics: Physics,
+    rng: np.random.Generator,
+    jitter_m: float = 0.0,
+    failed: frozenset[int] = frozenset(),
+    keeper: int = 0,
+) -> None:
+    """Ball on the centre spot, both teams on their kick-off spots (each up to ``jitter_m`` off).
+    The ``keeper`` (the robot the team names goalie, robot 0 unless reallocation named another)
+    takes the goalie's spot and robot 0 the keeper's.
+
+    A ``failed`` home robot cannot drive to its spot, so it stays where it died (a robot that
+    stops obeying is not put back in place by the restart); only if it stands within
+    CLEAR_RADIUS_M of the centre spot is it moved back as at a free ball, off the ball."""
     jitter = rng.uniform(-jitter_m, jitter_m, size=(len(HOME_KICKOFF) + 1, 2))
-    physics.teleport_ball(float(jitter[0, 0]), float(jitter[0, 1]))
-    for i, (x, y) in enumerate(HOME_KICKOFF):
+    bx, by = float(jitter[0, 0]), float(jitter[0, 1])
+    physics.teleport_ball(bx, by)
+    placed = 0
+    spots = list(HOME_KICKOFF)
+    spots[0], spots[keeper] = spots[keeper], spots[0]
+    for i, (x, y) in enumerate(spots):
+        if i in failed:
+            pose = physics.home_pose(i)
+            away = clear_of(pose.x_m, pose.y_m, bx, by, physics.config.field.home_goal_m, placed)
+            if away is not None:
+                placed += 1
+                physics.teleport_home(i, away[0], away[1], pose.theta_rad)
+            continue
         physics.teleport_home(i, x + float(jitter[i + 1, 0]), y + float(jitter[i + 1, 1]), 0.0)
     for i, (x, y) in enumerate(CHASER_KICKOFF[: len(physics.opponents)]):
         physics.teleport_opponent(i, x, y, math.pi)

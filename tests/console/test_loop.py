@@ -12,6 +12,7 @@ from server.console.clock import ManualClock
 from server.console.loop import MatchLoop
 from server.console.sim_source import SimSource, sim_radio
 from server.console.ticks import RunState, Tick
+from server.maps.health import CONTACT_M
 from server.radio.link import SerialLink
 from server.vision.sources import CapturedFrame
 from server.world import Command
@@ -70,11 +71,15 @@ def test_ten_simulated_seconds_robots_go_where_the_plan_says() -> None:
         assert math.hypot(robot.x_m - true.x_m, robot.y_m - true.y_m) < 0.03
     # Robots move towards their commanded goto targets: over the next 0.5 s, the true
     # displacement points at the target in most cases where the target is not yet reached.
+    # Windows with a restart's hold in them are left out: a kick-off puts the robots on their
+    # spots by hand (the team scores about once a second against the blocks).
     lead = 30
     towards = total = 0
     moved: list[float] = []
     for i, tick in enumerate(ticks[:-lead]):
-        if not tick.sent or tick.plan is None or tick.sim is None or ticks[i + lead].sim is None:
+        if not all(t.sent for t in ticks[i : i + lead + 1]):
+            continue
+        if tick.plan is None or tick.sim is None or ticks[i + lead].sim is None:
             continue
         later = ticks[i + lead].sim
         assert later is not None
@@ -83,6 +88,12 @@ def test_ten_simulated_seconds_robots_go_where_the_plan_says() -> None:
                 continue
             now = next(r for r in tick.sim.truth.home if r.id == planned.id)
             then = next(r for r in later.truth.home if r.id == planned.id)
+            others = [
+                *(r for r in tick.sim.truth.home if r.id != now.id),
+                *tick.sim.truth.opponents,
+            ]
+            if any(math.hypot(o.x_m - now.x_m, o.y_m - now.y_m) < CONTACT_M for o in others):
+                continue  # wedged on a block or a team-mate: a lock, not a missed order
             to_target = np.array([planned.target_x_m - now.x_m, planned.target_y_m - now.y_m])
             distance = float(np.hypot(*to_target))
             if distance < 0.2:

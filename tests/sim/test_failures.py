@@ -31,10 +31,23 @@ def test_the_failed_robot_stops_obeying() -> None:
     match = build_match(config)
     run_with_failures(match, config.failures, 2.5)
     assert 4 in match.failed
-    before = match.physics.home_pose(4)
-    run_with_failures(match, (), 6.0)
-    after = match.physics.home_pose(4)
-    assert abs(after.x_m - before.x_m) < 0.05 and abs(after.y_m - before.y_m) < 0.05
+    # The centre dies on its kick-off spot behind the ball, where the next kicker must come and
+    # pushes it: it may be shoved (contact), but it never drives. Its own motion is what it
+    # moved in steps in which it touched nothing, while the plan kept sending it elsewhere.
+    physics = match.physics
+    own_m, told_away = 0.0, False
+    while match.referee.clock_s < 6.0:
+        before, free = physics.home_pose(4), physics.contacts.touching[4] == 0
+        match.step()
+        after = physics.home_pose(4)
+        if free and physics.contacts.touching[4] == 0:
+            own_m += math.dist((before.x_m, before.y_m), (after.x_m, after.y_m))
+        plan = match.last_plan
+        assert plan is not None
+        told = plan.for_robot(4)
+        told_away |= math.dist((after.x_m, after.y_m), (told.target_x_m, told.target_y_m)) > 0.2
+    assert told_away
+    assert own_m < 0.01  # a driven robot covers 0.01 m in a few steps
 
 
 def test_fail_specs_parse_and_bad_ones_name_the_problem() -> None:
@@ -77,15 +90,24 @@ def test_the_goalies_replacement_reaches_the_goalies_post() -> None:
     run_with_failures(match, (), 6.0)  # after the opening goals' kick-offs
     match.failed.add(0)
     match.physics.teleport_home(0, -1.0, 0.55, 0.0)  # free, and away from the goalie's post
-    run_with_failures(match, (), 14.0)
-    plan = match.last_plan
-    assert plan is not None
-    assert plan.for_robot(0).health is RobotHealth.FAILED
-    keeper = next(r for r in plan.robots if r.role is Role.GOALIE and r.id != 0)
-    assert match.keeper == keeper.id
-    assert match.firmware[keeper.id].config.may_enter_goal_area
-    assert not match.firmware[0].config.may_enter_goal_area
-    pose = match.physics.home_pose(keeper.id)
+    # Goals come about once a second against the blocks, and each kick-off puts the new keeper
+    # back on its starting spot (by robot, not by role), so it is judged at every frame: at
+    # some frame it stands at its target, well inside the goal area.
     area_front_x_m = -match.field.half_length_m + 0.25
-    assert pose.x_m < area_front_x_m - 0.1  # well inside the goal area, where a field robot stops
-    assert math.dist((pose.x_m, pose.y_m), (keeper.target_x_m, keeper.target_y_m)) < 0.05
+    at_post = False
+    while match.referee.clock_s < 14.0 and not at_post:
+        run_with_failures(match, (), match.referee.clock_s + 0.04)
+        plan = match.last_plan
+        assert plan is not None
+        keeper = next((r for r in plan.robots if r.role is Role.GOALIE and r.id != 0), None)
+        if keeper is None or plan.for_robot(0).health is not RobotHealth.FAILED:
+            continue
+        assert match.keeper == keeper.id
+        assert match.firmware[keeper.id].config.may_enter_goal_area
+        assert not match.firmware[0].config.may_enter_goal_area
+        pose = match.physics.home_pose(keeper.id)
+        at_post = (
+            pose.x_m < area_front_x_m - 0.1  # well inside the area, where a field robot stops
+            and math.dist((pose.x_m, pose.y_m), (keeper.target_x_m, keeper.target_y_m)) < 0.05
+        )
+    assert at_post
