@@ -136,6 +136,15 @@ def memory_rows(
     return ints, floats
 
 
+def _held_over(ints: I64, gap_ns: int) -> I64:
+    """``health.held_over`` on the watch arrays (a copy: the memory's arrays are not changed)."""
+    out = ints.copy()
+    out[:, kf.WI_ANCHOR_T] += gap_ns
+    for column in (kf.WI_KICK_SINCE, kf.WI_COOLDOWN):
+        out[:, column] = np.where(out[:, column] >= 0, out[:, column] + gap_ns, -1)
+    return out
+
+
 def step(
     world: WorldState, params: Params, memory: PlannerMemory, start_ns: int
 ) -> tuple[Plan, PlannerMemory]:
@@ -169,7 +178,9 @@ def step(
         fast = False
         ints, floats = memory_rows(home_robots, previous, memory.told, held)
     last_t_ns, t_ns = memory.t_ns, world.t_ns
-    restart = last_t_ns is None or t_ns - last_t_ns > GAP_NS or t_ns < last_t_ns
+    restart = last_t_ns is None or t_ns < last_t_ns
+    if last_t_ns is not None and t_ns - last_t_ns > GAP_NS:
+        ints = _held_over(ints, t_ns - last_t_ns)
     reallocation = params.reallocation >= 0.5
     previous_kicker = -1 if memory.kicker is None else memory.kicker
     previous_mode = -1 if memory.mode is None else _MODES.index(memory.mode)
