@@ -361,6 +361,12 @@ class PresetSaved(BaseModel):
 # --- weight tuning (maps-console tune from the console, docs/scaling.md) ----------------------
 
 
+TuneObjective = Literal["goal-diff", "goals-for", "goals-against", "result"]
+"""``server.tune.objective.OBJECTIVES`` (a test keeps the two the same)."""
+TuneProfile = Literal["modern", "rr98"]
+"""``server.sim.profile.PROFILE_NAMES`` (a test keeps the two the same)."""
+
+
 class TuneIn(BaseModel):
     """``POST /api/tune``: a tune on the console's machine, with ``maps-console tune``'s options."""
 
@@ -368,18 +374,27 @@ class TuneIn(BaseModel):
     params: str | None = Field(None, max_length=2000)
     """``a,b=lo:hi,...`` within the schema's bounds; None: the default search."""
     budget: int = Field(20, ge=1, le=1000)
-    sessions_per_trial: int = Field(2, ge=1, le=50)
+    sessions_per_trial: int = Field(2, ge=1, le=100)
+    """Training seeds per trial, each played against every opposition."""
     minutes: float = Field(1.0, gt=0, le=10, allow_inf_nan=False)
     opponents: list[Opponents] = Field(
         default_factory=lambda: ["stationary", "chaser"], min_length=1
     )
-    objective: Literal["goal-diff", "goals-for", "goals-against"] = "goal-diff"
+    objective: TuneObjective = "goal-diff"
+    """Goals per 5 minutes (``goal-diff``, ``goals-for``, ``goals-against``), or ``result``: won
+    1, drawn 0, lost -1 per session; locks and free balls break ties."""
+    profile: TuneProfile = "modern"
+    """The simulator's robots every session plays with."""
     sampler: Literal["tpe", "random"] = "tpe"
     seed: int = Field(0, ge=0, le=1_000_000)
-    holdout: int = Field(4, ge=2, le=50)
+    holdout: int = Field(4, ge=2, le=100)
+    """Held-out seeds that re-score the best trials and the defaults at the end."""
     top: int = Field(3, ge=1, le=10)
+    """How many of the best trials the held-out seeds re-score."""
     workers: int | None = Field(None, ge=1, le=64)
     """None: one per core."""
+    window: int | None = Field(None, ge=1, le=256)
+    """Trials in flight; with the seed it fixes the search's path. None: max(4, workers)."""
     preset: str = Field("tune-console", pattern=CALIBRATION_NAME_PATTERN)
     """The preset the best weights are saved as."""
 
@@ -396,28 +411,86 @@ class TuneTrial(BaseModel):
     attempts: int = 1
 
 
+class TuneInterval(BaseModel):
+    """One weight set's held-out score: the mean per-session score and its 95 % interval."""
+
+    model_config = _SENT
+    mean: float
+    ci_low: float | None
+    """None with a single session."""
+    ci_high: float | None
+    sessions: int
+
+
 class TuneVsDefaults(BaseModel):
+    """A re-scored trial minus the defaults, session by session on the same held-out sessions."""
+
+    model_config = _SENT
     diff: float
     se: float
+    """-1 with a single session (no spread to measure)."""
+    z: float = 2.0
+    """Standard errors the interval spans: 1.96, Bonferroni-corrected for the trials re-scored."""
+    ci_low: float | None = None
+    ci_high: float | None = None
+    sessions: int = 0
     beats: bool
-    """More than two standard errors above the defaults on the held-out seeds."""
+    """The whole interval is above zero: better than the defaults beyond the noise."""
+
+
+class TuneHeldOut(BaseModel):
+    """One of the best trials, re-scored on the held-out seeds."""
+
+    model_config = _SENT
+    trial: int
+    train_objective: float
+    objective: float | None
+    """On the held-out seeds; None if its re-score failed (``error``)."""
+    holdout_ci: TuneInterval | None = None
+    per_opponent: dict[str, float] | None = None
+    vs_defaults: TuneVsDefaults | None = None
+    error: str | None = None
+
+
+class TuneDefaults(BaseModel):
+    """The planner's defaults on the same training and held-out sessions."""
+
+    model_config = _SENT
+    objective: float | None
+    """On the training seeds."""
+    holdout_objective: float | None
+    holdout_ci: TuneInterval | None = None
+    per_opponent: dict[str, float] | None = None
 
 
 class TuneBest(BaseModel):
+    model_config = _SENT
     trial: int
     objective: float
     """On the held-out seeds."""
     train_objective: float
     params: dict[str, float]
+    holdout_ci: TuneInterval | None = None
+    per_opponent: dict[str, float] | None = None
     vs_defaults: TuneVsDefaults
 
 
 class TuneStatus(BaseModel):
     model_config = _SENT
     state: Literal["idle", "running", "done", "stopped", "failed"]
+    phase: Literal["search", "holdout"] | None = None
+    """While running: the search, or the re-scoring of its best on the held-out seeds."""
     budget: int | None = None
     done: int = 0
+    objective: TuneObjective | None = None
+    profile: TuneProfile | None = None
+    holdout_seeds: list[int] = Field(default_factory=list)
+    """The seeds the best trials and the defaults are re-scored on at the end."""
+    top: int | None = None
     trials: list[TuneTrial] = Field(default_factory=list)
+    defaults: TuneDefaults | None = None
+    """Set when the run is done, with the held-out verdict (``holdout``, ``best``)."""
+    holdout: list[TuneHeldOut] = Field(default_factory=list)
     best: TuneBest | None = None
     preset: str | None = None
     error: str | None = None

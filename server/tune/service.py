@@ -15,6 +15,11 @@ from server.tune.runner import execute
 from server.tune.search import TuneConfig, Tuner, compact
 
 
+def _phase(done: int, budget: int) -> str:
+    """Every trial told: what is left is the held-out re-score of the best and the defaults."""
+    return "holdout" if done >= budget else "search"
+
+
 class TuneBusyError(RuntimeError):
     """A tune is already running."""
 
@@ -42,10 +47,17 @@ class TuneService:
             self._stop.clear()
             self._status = {
                 "state": "running",
+                "phase": "search",
                 "config": config.describe(),
                 "budget": config.budget,
                 "done": 0,
+                "objective": config.objective,
+                "profile": config.profile,
+                "holdout_seeds": list(config.holdout_seeds),
+                "top": config.top,
                 "trials": [],
+                "defaults": None,
+                "holdout": [],
                 "best": None,
                 "preset": None,
                 "error": None,
@@ -69,11 +81,13 @@ class TuneService:
         def on_start(tuner: Tuner) -> None:
             with self._lock:
                 self._status["done"] = tuner.resumed
+                self._status["phase"] = _phase(tuner.resumed, config.budget)
 
         def on_result(record: dict[str, Any]) -> None:
             with self._lock:
                 self._status["trials"].append(compact(record))
                 self._status["done"] += 1
+                self._status["phase"] = _phase(self._status["done"], config.budget)
             if self._stop.is_set():
                 raise _StoppedError
 
@@ -101,7 +115,7 @@ class TuneService:
 
     def _finish(self, **changes: Any) -> None:
         with self._lock:
-            self._status.update(changes)
+            self._status.update(changes, phase=None)
 
     def status(self) -> dict[str, Any]:
         with self._lock:

@@ -1,18 +1,23 @@
 // The tuning panel: start a weight search on the console (POST /api/tune, token), watch its
-// trials fill a table as they finish (GET /api/tune), stop it, and see which preset it saved.
+// trials fill a table as they finish (GET /api/tune), stop it, and see its held-out verdict
+// against the defaults (tune_verdict.ts) and which preset it saved.
 // Self-contained: mountTune(container, api) builds everything inside `container`.
 
 import { Api, ApiError, el } from "./api.js";
+import { number, verdictElements } from "./tune_verdict.js";
 import type { TuneIn, TuneStatus } from "./wire.gen.js";
 
 const POLL_MS = 1000;
+// TuneIn's choices; tsc checks each against the generated union.
+const OBJECTIVES: NonNullable<TuneIn["objective"]>[] = ["goal-diff", "result", "goals-for", "goals-against"];
+const PROFILES: NonNullable<TuneIn["profile"]>[] = ["modern", "rr98"];
 
-function number(value: number | null | undefined): string {
-  return value === null || value === undefined ? "-" : value.toFixed(3);
+function field(label: string, input: HTMLInputElement | HTMLSelectElement): HTMLLabelElement {
+  return el("label", { class: "tune-field" }, label, input);
 }
 
-function field(label: string, input: HTMLInputElement): HTMLLabelElement {
-  return el("label", { class: "tune-field" }, label, input);
+function choice(testid: string, options: string[]): HTMLSelectElement {
+  return el("select", { "data-testid": testid }, ...options.map((o) => el("option", { value: o, text: o })));
 }
 
 /** Mount the panel into `container`; returns a function that stops its polling. */
@@ -21,10 +26,17 @@ export function mountTune(container: HTMLElement, api: Api): () => void {
   const budget = el("input", { "data-testid": "tune-budget", type: "number", min: "1", value: "20" });
   const sessions = el("input", { "data-testid": "tune-sessions", type: "number", min: "1", value: "2" });
   const minutes = el("input", { "data-testid": "tune-minutes", type: "number", step: "any", value: "1" });
+  const objective = choice("tune-objective", OBJECTIVES);
+  const profile = choice("tune-profile", PROFILES);
+  const holdout = el("input", { "data-testid": "tune-holdout-seeds", type: "number", min: "2", value: "4" });
+  const top = el("input", { "data-testid": "tune-top", type: "number", min: "1", value: "3" });
   const start = el("button", { "data-testid": "tune-start", type: "button", text: "start tune" });
   const stop = el("button", { "data-testid": "tune-stop", type: "button", text: "stop" });
   const state = el("span", { "data-testid": "tune-state", text: "idle" });
+  // A refused start stays on screen until the next start (the polls rewrite the state).
+  const refused = el("div", { "data-testid": "tune-refused", class: "tune-refused" });
   const best = el("div", { "data-testid": "tune-best" });
+  const verdict = el("div", { class: "tune-verdict" });
   const head = el("tr");
   const body = el("tbody", { "data-testid": "tune-trials" });
   const table = el("table", { class: "tune-table" }, el("thead", {}, head), body);
@@ -36,12 +48,18 @@ export function mountTune(container: HTMLElement, api: Api): () => void {
       field("trials ", budget),
       field("sessions per trial ", sessions),
       field("minutes ", minutes),
+      field("objective ", objective),
+      field("robots ", profile),
+      field("held-out seeds ", holdout),
+      field("re-score best ", top),
       start,
       stop,
       state,
     ),
+    refused,
     best,
     table,
+    verdict,
   );
   start.disabled = stop.disabled = !api.token;
 
@@ -70,10 +88,13 @@ export function mountTune(container: HTMLElement, api: Api): () => void {
     shown = status.trials.length;
     const b = status.best;
     best.textContent = b
-      ? `best: trial ${b.trial}, held-out ${number(b.objective)}, ${number(b.vs_defaults.diff)} ± ` +
-        `${number(b.vs_defaults.se)} vs defaults (${b.vs_defaults.beats ? "beyond the noise" : "within the noise"})` +
+      ? `best weights: trial ${b.trial}, ` +
+        Object.entries(b.params)
+          .map(([k, v]) => `${k}=${v}`)
+          .join(", ") +
         (status.preset ? `; saved as preset ${status.preset}` : "")
       : "";
+    verdict.replaceChildren(...verdictElements(status));
   }
 
   async function poll(): Promise<void> {
@@ -89,15 +110,20 @@ export function mountTune(container: HTMLElement, api: Api): () => void {
       budget: Number(budget.value),
       sessions_per_trial: Number(sessions.value),
       minutes: Number(minutes.value),
+      objective: objective.value as TuneIn["objective"],
+      profile: profile.value as TuneIn["profile"],
+      holdout: Number(holdout.value),
+      top: Number(top.value),
     };
     if (params.value.trim()) body.params = params.value.trim();
+    refused.textContent = "";
     try {
+      const answer = await api.send<TuneStatus>("POST", "/api/tune", body);
       names = [];
       head.replaceChildren();
-      render(await api.send<TuneStatus>("POST", "/api/tune", body));
+      render(answer);
     } catch (error) {
-      state.textContent = error instanceof ApiError ? error.message : String(error);
-      state.dataset["state"] = "error";
+      refused.textContent = `not started: ${error instanceof ApiError ? error.message : String(error)}`;
     }
   });
   stop.addEventListener("click", async () => {

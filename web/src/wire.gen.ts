@@ -1004,12 +1004,14 @@ export interface TuneIn {
     "stationary" | "stationary-wall" | "stationary-spread" | "none" | "chaser",
     ...("stationary" | "stationary-wall" | "stationary-spread" | "none" | "chaser")[]
   ];
-  objective?: "goal-diff" | "goals-for" | "goals-against";
+  objective?: "goal-diff" | "goals-for" | "goals-against" | "result";
+  profile?: "modern" | "rr98";
   sampler?: "tpe" | "random";
   seed?: number;
   holdout?: number;
   top?: number;
   workers?: number | null;
+  window?: number | null;
   preset?: string;
 }
 /**
@@ -1018,9 +1020,16 @@ export interface TuneIn {
  */
 export interface TuneStatus {
   state: "idle" | "running" | "done" | "stopped" | "failed";
+  phase: ("search" | "holdout") | null;
   budget: number | null;
   done: number;
+  objective: ("goal-diff" | "goals-for" | "goals-against" | "result") | null;
+  profile: ("modern" | "rr98") | null;
+  holdout_seeds: number[];
+  top: number | null;
   trials: TuneTrial[];
+  defaults: TuneDefaults | null;
+  holdout: TuneHeldOut[];
   best: TuneBest | null;
   preset: string | null;
   error: string | null;
@@ -1043,6 +1052,64 @@ export interface TuneTrial {
   attempts: number;
 }
 /**
+ * The planner's defaults on the same training and held-out sessions.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneDefaults".
+ */
+export interface TuneDefaults {
+  objective: number | null;
+  holdout_objective: number | null;
+  holdout_ci: TuneInterval | null;
+  per_opponent: {
+    [k: string]: number;
+  } | null;
+}
+/**
+ * One weight set's held-out score: the mean per-session score and its 95 % interval.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneInterval".
+ */
+export interface TuneInterval {
+  mean: number;
+  ci_low: number | null;
+  ci_high: number | null;
+  sessions: number;
+}
+/**
+ * One of the best trials, re-scored on the held-out seeds.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneHeldOut".
+ */
+export interface TuneHeldOut {
+  trial: number;
+  train_objective: number;
+  objective: number | null;
+  holdout_ci: TuneInterval | null;
+  per_opponent: {
+    [k: string]: number;
+  } | null;
+  vs_defaults: TuneVsDefaults | null;
+  error: string | null;
+}
+/**
+ * A re-scored trial minus the defaults, session by session on the same held-out sessions.
+ *
+ * This interface was referenced by `Wire`'s JSON-Schema
+ * via the `definition` "TuneVsDefaults".
+ */
+export interface TuneVsDefaults {
+  diff: number;
+  se: number;
+  z: number;
+  ci_low: number | null;
+  ci_high: number | null;
+  sessions: number;
+  beats: boolean;
+}
+/**
  * This interface was referenced by `Wire`'s JSON-Schema
  * via the `definition` "TuneBest".
  */
@@ -1053,16 +1120,11 @@ export interface TuneBest {
   params: {
     [k: string]: number;
   };
+  holdout_ci: TuneInterval | null;
+  per_opponent: {
+    [k: string]: number;
+  } | null;
   vs_defaults: TuneVsDefaults;
-}
-/**
- * This interface was referenced by `Wire`'s JSON-Schema
- * via the `definition` "TuneVsDefaults".
- */
-export interface TuneVsDefaults {
-  diff: number;
-  se: number;
-  beats: boolean;
 }
 /**
  * One moment (``t_ns``), a range (``from_ns``, ``to_ns``) or, with neither, the whole

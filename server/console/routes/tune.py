@@ -51,11 +51,12 @@ def tune_start(request: Request, body: schemas.TuneIn) -> dict[str, Any]:
         minutes=body.minutes,
         opponents=tuple(body.opponents),
         objective=body.objective,
+        profile=body.profile,
         sampler=body.sampler,
         seed=body.seed,
         holdout=body.holdout,
         top=body.top,
-        window=max(4, workers),  # as the command line's default
+        window=body.window or max(4, workers),  # as the command line's default
     )
     try:
         return _service(request).start(config, workers, body.preset)
