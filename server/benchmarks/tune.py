@@ -6,14 +6,20 @@ beside the same jobs on 1 worker in the same run; the target is a speed-up of at
 (ratio <= 1/1.8). Ray's overhead is the round trip of an empty job through Ray, beside one
 one-minute session played in this process (target: at most 5 %). Workers are started and
 warmed before the clock runs: start-up is paid once per run, not per trial.
+
+Beside each round the machine's own ceiling is measured: the same count of pure-Python busy
+loops on 1 and on 2 plain processes (``machine_speedup``). A pool whose speed-up matches it
+serialises nothing; the 1.8 target can only show where the ceiling is near 2 (free cores).
 """
 
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import os
 import statistics
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 from server.benchmarks.harness import Case
 from server.tune.backends import Backend, LocalPool, RayPool
@@ -53,6 +59,8 @@ class _Timing:
         self.backend = backend
         self.per_minute_us: list[float] = []
         self.core_share: list[float] = []
+        self.ceiling: list[float] = []
+        """The machine's 1-to-2-process speed-up in the same rounds (``_Ceiling``)."""
         _drain(backend, [_job(f"warm-{i}", 0.05) for i in range(backend.slots)])
 
     def round(self, number: int, jobs: int, minutes: float) -> None:
@@ -62,19 +70,62 @@ class _Timing:
         self.core_share.append(cpu_s / (wall_s * self.backend.slots))
 
 
+SPIN_LOOPS = 3_000_000
+"""A busy loop of about a quarter of a second on one quiet core."""
+
+
+def _spin(loops: int) -> int:
+    total = 0
+    for i in range(loops):
+        total += i & 7
+    return total
+
+
+class _Ceiling:
+    """The machine's own 1-to-2-process speed-up on the same count of busy loops: what any
+    pool could reach at this moment."""
+
+    def __init__(self) -> None:
+        context = multiprocessing.get_context("spawn")
+        self._pools = [ProcessPoolExecutor(n, mp_context=context) for n in (1, 2)]
+        for pool in self._pools:  # both processes started before the clock runs
+            list(pool.map(_spin, [1000] * 2))
+        self.speedups: list[float] = []
+
+    def round(self, jobs: int) -> None:
+        walls = []
+        for pool in self._pools:
+            start = time.perf_counter()
+            list(pool.map(_spin, [SPIN_LOOPS] * jobs))
+            walls.append(time.perf_counter() - start)
+        self.speedups.append(walls[0] / walls[1])
+
+    def close(self) -> None:
+        for pool in self._pools:
+            pool.shutdown()
+
+
 def _alternate(one: Backend, two: Backend, rounds: int, jobs: int, minutes: float) -> list[_Timing]:
     """The same jobs on 1 and on 2 workers, round after round in turn, so a change of the
-    machine's load over the run falls on both alike; the medians are compared."""
+    machine's load over the run falls on both alike (and on the ceiling, measured between);
+    the medians are compared."""
     timings = [_Timing(one), _Timing(two)]
-    for number in range(rounds):
-        for timing in timings:
-            timing.round(number, jobs, minutes)
+    ceiling = _Ceiling()
+    try:
+        for number in range(rounds):
+            for timing in timings:
+                timing.round(number, jobs, minutes)
+            ceiling.round(jobs)
+    finally:
+        ceiling.close()
+    timings[1].ceiling = ceiling.speedups
     return timings
 
 
 def _scaling_case(name: str, one: _Timing, two: _Timing) -> Case:
     one_us = statistics.median(one.per_minute_us)
     two_us = statistics.median(two.per_minute_us)
+    ceiling = statistics.median(two.ceiling)
     return Case(
         name=f"tune {name}: 2 workers, per simulated match-minute",
         median_us=two_us,
@@ -91,6 +142,8 @@ def _scaling_case(name: str, one: _Timing, two: _Timing) -> Case:
             ],
             "core_share_1": round(statistics.median(one.core_share), 3),
             "core_share_2": round(statistics.median(two.core_share), 3),
+            "machine_speedup": round(ceiling, 3),
+            "speedup_of_ceiling": round(one_us / two_us / ceiling, 3),
             "load_average": [round(x, 2) for x in os.getloadavg()],
         },
     )
