@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Collection, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
@@ -113,12 +113,9 @@ def plan_step(
     params = field_params(params, world.field)  # the field's distances (field_scale.py)
     memory = memory or _NO_MEMORY
     if use_fast and world.ball is not None:
-        # Imported here, not at the top: the reference alone never loads numba.
-        from server.maps import fast_frame  # noqa: PLC0415
-
-        plan, next_memory = fast_frame.step(world, params, memory, start_ns)
+        plan, next_memory = (_fast_step or _load_fast_step())(world, params, memory, start_ns)
         if not inspect:
-            return PlanResult(plan, next_memory, None)
+            return tuple.__new__(PlanResult, (plan, next_memory, None))
         reallocated = next_memory.roles if params.reallocation >= 0.5 else None
         planned = world if reallocated is None else _with_roles(world, reallocated)
         return PlanResult(plan, next_memory, inspect_fields(planned, params, memory, inspect))
@@ -151,6 +148,20 @@ def plan_step(
         planned = world if reallocated is None else _with_roles(world, reallocated)
         return PlanResult(plan, next_memory, inspect_fields(planned, params, memory, inspect))
     return PlanResult(plan, next_memory, None)
+
+
+FastStep = Callable[[WorldState, Params, PlannerMemory, int], tuple[Plan, PlannerMemory]]
+_fast_step: FastStep | None = None
+"""``fast_frame.step`` once loaded (an import statement per frame costs a plan's tenth)."""
+
+
+def _load_fast_step() -> FastStep:
+    global _fast_step  # noqa: PLW0603 (loaded once, on first use)
+    # Imported here, not at the top: the reference alone never loads numba.
+    from server.maps import fast_frame  # noqa: PLC0415
+
+    _fast_step = fast_frame.step
+    return _fast_step
 
 
 def fields_as_planned(
@@ -302,14 +313,12 @@ def warm_up(params: Params = DEFAULT_PARAMS) -> None:
         HomeRobot(1, -0.2, 0.0, 0.0, Role.CENTRE),
         HomeRobot(2, -0.6, 0.3, 0.0, Role.DEFENDER),
     )
-    for opponent_x_m in (0.4, 0.05):  # we control the ball, then they do
-        world = WorldState(Ball(0.1, 0.0), home, (Opponent(opponent_x_m, 0.0),))
-        plan_step(world, params)
-        # The frame whose roles the solver decides plans through Algorithm 1's own kernel.
-        from server.maps import fast  # noqa: PLC0415
-
-        assert world.ball is not None
-        fast.plan_frame(world, world.ball, params, None, None)
+    # The centre and the defender standing at each other's points: with reallocation on, the
+    # solver gives them each other's roles, and the kernel that plans with given roles compiles.
+    swapped = (home[0], replace(home[1], x_m=-0.7, y_m=0.3), replace(home[2], x_m=0.3, y_m=-0.2))
+    for team in (home, swapped):
+        for opponent_x_m in (0.4, 0.05):  # we control the ball, then they do
+            plan_step(WorldState(Ball(0.1, 0.0), team, (Opponent(opponent_x_m, 0.0),)), params)
 
 
 class Planner:
