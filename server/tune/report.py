@@ -86,7 +86,7 @@ def _holdout_lines(summary: dict[str, Any]) -> list[str]:
                 _interval(e.get("holdout_ci")),
                 _cell(vs.get("diff")),
                 _cell(vs.get("se")),
-                _interval(vs) + (" beyond noise" if vs.get("beats") else " within noise"),
+                _interval(vs) + " " + noise_word(vs),
             ]
         )
     lines += _table(header, rows)
@@ -96,7 +96,7 @@ def _holdout_lines(summary: dict[str, Any]) -> list[str]:
         lines.append("no trial finished: no best weights")
         return lines
     vs = best["vs_defaults"]
-    verdict = "beats the defaults beyond the noise" if vs["beats"] else "within the noise"
+    verdict = verdict_words(vs)
     lines.append(
         f"best: trial {best['trial']}, held-out {_cell(best['objective'])} against the "
         f"defaults' {_cell(defaults['holdout_objective'])}: {_cell(vs['diff'])} ± "
@@ -105,6 +105,24 @@ def _holdout_lines(summary: dict[str, Any]) -> list[str]:
     )
     lines.append("  " + ", ".join(f"{k}={v:g}" for k, v in best["params"].items()))
     return lines
+
+
+def noise_word(vs: dict[str, Any]) -> str:
+    """Where the paired interval lies: above zero, below zero, or across it."""
+    if vs.get("beats"):
+        return "beyond noise"
+    high = vs.get("ci_high")
+    return "worse beyond noise" if high is not None and high < 0.0 else "within noise"
+
+
+def verdict_words(vs: dict[str, Any]) -> str:
+    """The held-out verdict in words: a tuned trial can also lose to the defaults for sure."""
+    word = noise_word(vs)
+    if word == "beyond noise":
+        return "beats the defaults beyond the noise"
+    if word == "worse beyond noise":
+        return "worse than the defaults beyond the noise"
+    return "within the noise"
 
 
 def _span(seeds: list[int]) -> str:

@@ -11,6 +11,7 @@ from server.cli import main
 from server.maps.params import PARAM_SPECS, Params
 from server.tune.journal import Journal, JournalError
 from server.tune.objective import margin, mean_ci, paired, score
+from server.tune.report import verdict_words
 from server.tune.space import SpaceError, parse_space
 
 
@@ -62,6 +63,19 @@ def test_a_steady_gain_beats_the_noise_and_a_coin_flip_does_not() -> None:
     noisy = [_session("chaser", s, 2 if s % 2 else 0, 1) for s in range(6)]
     assert paired("goal-diff", better, base, 1.0)["beats"] is True
     assert paired("goal-diff", noisy, base, 1.0)["beats"] is False
+
+
+def test_a_trial_the_defaults_beat_for_sure_is_called_worse_not_within_the_noise() -> None:
+    base = [_session("chaser", s, 2, 1) for s in range(6)]
+    worse = [_session("chaser", s, 1, 1) for s in range(6)]
+    noisy = [_session("chaser", s, 3 if s % 2 else 1, 1) for s in range(6)]
+    assert verdict_words(paired("goal-diff", worse, base, 1.0)) == (
+        "worse than the defaults beyond the noise"
+    )
+    assert verdict_words(paired("goal-diff", noisy, base, 1.0)) == "within the noise"
+    assert verdict_words(paired("goal-diff", base, worse, 1.0)) == (
+        "beats the defaults beyond the noise"
+    )
 
 
 def test_the_result_counts_a_run_of_kick_off_goals_as_one_win() -> None:

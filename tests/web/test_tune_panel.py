@@ -46,7 +46,12 @@ def test_a_tune_started_from_the_panel_fills_its_table_and_saves_a_preset(
     )
     for entry in status["holdout"]:
         vs = entry["vs_defaults"]
-        words = "beyond the noise" if vs["beats"] else "within the noise"
+        worse = vs["ci_high"] is not None and vs["ci_high"] < 0
+        words = (
+            "beyond the noise"
+            if vs["beats"]
+            else ("worse beyond the noise" if worse else "within the noise")
+        )
         row = page.get_by_test_id(f"tune-holdout-{entry['trial']}")
         expect(row).to_contain_text(f"{vs['diff']:.3f}")
         expect(row).to_contain_text(words)
@@ -62,9 +67,7 @@ def test_a_tune_started_from_the_panel_fills_its_table_and_saves_a_preset(
     assert errors == []
 
 
-def test_a_bad_tune_from_the_panel_names_the_field(
-    dashboard: Dashboard, open_page: Opener
-) -> None:
+def test_a_bad_tune_from_the_panel_names_the_field(dashboard: Dashboard, open_page: Opener) -> None:
     page, _ = open_page(f"{dashboard.url}/tune?token={TOKEN}")
     expect(page.get_by_test_id("tune-state")).not_to_have_attribute("data-state", "running")
     page.get_by_test_id("tune-holdout-seeds").fill("1")

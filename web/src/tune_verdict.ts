@@ -19,9 +19,18 @@ function held(ci: TuneInterval | null | undefined): string {
   return ci ? interval(ci.ci_low, ci.ci_high) : "-";
 }
 
+/** Where the paired interval lies: above zero, below zero (the defaults win), or across it. */
 function verdict(vs: TuneVsDefaults | null | undefined): string {
   if (!vs) return "-";
-  return vs.beats ? "beyond the noise" : "within the noise";
+  if (vs.beats) return "beyond the noise";
+  return vs.ci_high !== null && vs.ci_high !== undefined && vs.ci_high < 0 ? "worse beyond the noise" : "within the noise";
+}
+
+function verdictWords(vs: TuneVsDefaults): string {
+  const word = verdict(vs);
+  if (word === "beyond the noise") return "beats the defaults beyond the noise";
+  if (word === "worse beyond the noise") return "worse than the defaults beyond the noise";
+  return "within the noise";
 }
 
 function row(testid: string, cells: string[]): HTMLTableRowElement {
@@ -74,7 +83,7 @@ export function verdictElements(status: TuneStatus): HTMLElement[] {
     ? `best: trial ${b.trial}, held-out ${number(b.objective)} against the defaults' ` +
       `${number(defaults.holdout_objective)}: ${number(b.vs_defaults.diff)} ` +
       `${interval(b.vs_defaults.ci_low, b.vs_defaults.ci_high)} (paired, ${sessions} sessions, ` +
-      `objective ${status.objective ?? "?"}): ${b.vs_defaults.beats ? "beats the defaults beyond the noise" : "within the noise"}`
+      `objective ${status.objective ?? "?"}): ${verdictWords(b.vs_defaults)}`
     : "no re-scored trial finished: no best weights";
   const caption = `held-out: ${seeds} seeds, the defaults and each re-scored trial on the same sessions`;
   return [
