@@ -48,7 +48,7 @@ SENSITIVITY: dict[str, dict[str, Any]] = {
     "vision 6 fps (not 25)": {"vision_fps": 6.0},
     "vision latency 40 ms (not 80)": {"vision_latency_ms": 40.0},
     "radio instant (not 9600 bps)": {"radio_baud": 0},
-    "a 38-byte packet at 9600 bps (not our 98-byte frame)": {"radio_packet_bytes": 38},
+    "our 98-byte frame v1 on the air (not a 38-byte packet)": {"radio_packet_bytes": 0},
     "ball friction 0.2 m/s² (not 0.4)": {"ball_rolling_decel_mps2": 0.2},
     "ball friction 0.8 m/s² (not 0.4)": {"ball_rolling_decel_mps2": 0.8},
     "lock counted after 4 s still (not 2 s)": {"lock_rule": LockRule(window_s=4.0)},

@@ -21,6 +21,10 @@ TYPICAL_FRAME_BYTES = 98
 """A radio frame v1 for five robots with five opponents (measured with ``encode``)."""
 
 
+RR98_PACKET_BYTES = 38
+"""The longest packet 9600 bps 8N1 carries in one 25 fps frame time (9600 / 10 / 25 = 38.4)."""
+
+
 @dataclass(frozen=True, slots=True)
 class RobotProfile:
     name: str
@@ -159,6 +163,9 @@ RR98 = RobotProfile(
     vision_noise_m=0.005,
     vision_heading_noise_rad=0.05,
     radio_baud=9600,
+    # The paper gives 9600 bps and, after the competition, 25 fps vision with a plan each frame:
+    # a packet sent every 40 ms at 9600 bps 8N1 holds at most 38 bytes (docs/simulator.md).
+    radio_packet_bytes=RR98_PACKET_BYTES,
     corner_panel_m=0.03,
 )
 """The paper's robots; each number's source is in docs/simulator.md ("Robot profiles")."""

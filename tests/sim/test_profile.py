@@ -75,16 +75,17 @@ def test_rr98_keeps_about_a_robot_width_from_team_mates_where_modern_closes_in()
 @pytest.mark.parametrize(
     ("profile", "vision_frames", "radio_frames"),
     [
-        # 25 fps vision; with five blocks a frame is 98 bytes, 102 ms on the air at 9600 bps.
-        (RR98, 250, 98),
-        # 6 fps vision: the radio keeps up, one frame per vision frame.
-        (replace(RR98, vision_fps=6.0), 60, 60),
-        # A 38-byte packet is 39.6 ms on the air at 9600 bps: every 25 fps plan goes out.
-        (replace(RR98, radio_packet_bytes=38), 250, 250),
+        # 25 fps vision; rr98's 38-byte packet is 39.6 ms on the air at 9600 bps: every plan
+        # goes out.
+        (RR98, 250, 250),
+        # Our frame v1 on the air instead: with five blocks 98 bytes, 102 ms at 9600 bps.
+        (replace(RR98, radio_packet_bytes=0), 250, 98),
+        # 6 fps vision with the frame v1: the radio keeps up, one frame per vision frame.
+        (replace(RR98, vision_fps=6.0, radio_packet_bytes=0), 60, 60),
         # No baud rate: every vision frame reaches the robots at once.
         (MODERN, 250, 250),
     ],
-    ids=["rr98", "rr98-6fps", "rr98-38-byte-packet", "modern"],
+    ids=["rr98", "rr98-frame-v1", "rr98-frame-v1-6fps", "modern"],
 )
 def test_vision_and_radio_run_at_the_configured_rates(
     profile: RobotProfile, vision_frames: int, radio_frames: int
