@@ -126,6 +126,52 @@ def test_a_value_typed_while_another_change_is_answered_is_not_lost(
     assert errors == []
 
 
+def test_a_value_typed_in_the_same_row_while_its_last_change_is_answered_is_kept(
+    dashboard: Dashboard, open_page: Opener
+) -> None:
+    """A slider click, then a value typed in the same row's box: the click's answer arrives
+    while the operator types. It must not put the clicked value back in the box, or the typed
+    change never goes out and the server keeps the clicked value."""
+    page, errors = open_live(open_page, dashboard)
+    held: list[Route] = []
+
+    def hold_first_put(route: Route) -> None:
+        if route.request.method == "PUT" and not held:
+            held.append(route)
+        else:
+            route.continue_()
+
+    page.route("**/api/params", hold_first_put)
+    try:
+        set_number(page, "attack_robot_radius_m", 1.2)
+        for _ in range(100):
+            if held:
+                break
+            page.wait_for_timeout(50)
+        assert held, "the change was not sent"
+        number = page.get_by_test_id("param-attack_robot_radius_m").locator("input[type=number]")
+        number.fill("1.5")
+        held[0].continue_()  # the server takes 1.2 and says so while 1.5 sits in the box
+        page.wait_for_function(
+            "fetch('/api/params').then(r => r.json())"
+            ".then(j => j.params.find(p => p.name === 'attack_robot_radius_m').value === 1.2)"
+        )
+        page.wait_for_timeout(200)  # the answer's handling
+        expect(number).to_have_value("1.5")
+        number.press("Enter")
+        expect(page.get_by_test_id("param-attack_robot_radius_m")).to_have_class("param changed")
+        for _ in range(100):
+            if values(dashboard)["attack_robot_radius_m"] == 1.5:
+                break
+            page.wait_for_timeout(50)
+        assert values(dashboard)["attack_robot_radius_m"] == 1.5
+        expect(number).to_have_value("1.5")
+    finally:
+        page.unroute("**/api/params")
+        dashboard.http.post("/api/params/reset")
+    assert errors == []
+
+
 def test_shortcuts_pause_start_step_the_heat_map_and_show_help(
     dashboard: Dashboard, open_page: Opener, artifacts: Path
 ) -> None:

@@ -14,6 +14,8 @@ interface Row {
   message: HTMLElement;
   editing: boolean;
   timer: number | undefined;
+  /** Edits made on this row; an answer to an older one must not show over a newer one. */
+  seq: number;
 }
 
 export class ParamsPanel {
@@ -26,6 +28,8 @@ export class ParamsPanel {
    * one may hold the value from before it. */
   private inflight = 0;
   private sent = 0;
+  /** Changes go out one at a time, in the order made (two in flight may land in either order). */
+  private queue: Promise<void> = Promise.resolve();
   private undo: Record<string, number> | null = null;
 
   constructor(
@@ -65,7 +69,7 @@ export class ParamsPanel {
       reset,
       message,
     );
-    const row: Row = { spec, root, range, number, message, editing: false, timer: undefined };
+    const row: Row = { spec, root, range, number, message, editing: false, timer: undefined, seq: 0 };
     this.rows.set(spec.name, row);
     this.show(row, spec.value);
     range.addEventListener("input", () => {
@@ -99,6 +103,7 @@ export class ParamsPanel {
       this.refuse(row, `${name}: enter a number`);
       return;
     }
+    const seq = ++row.seq;
     try {
       const out = await this.change<ParamsOut>("PUT", "/api/params", { [name]: value });
       this.clearRefusals(); // an older refusal no longer describes what the server holds
@@ -106,13 +111,17 @@ export class ParamsPanel {
       // one (forcing them would wipe a value typed meanwhile, and its change would never fire).
       this.update(out.params);
       const mine = out.params.find((p) => p.name === name);
-      if (mine) this.show(row, mine.value);
+      // Not over a newer edit of this row, nor over a value being typed in its box since.
+      const typing = document.activeElement === row.number && row.number.value !== String(value);
+      if (mine && seq === row.seq && !typing) this.show(row, mine.value);
+      else if (mine) row.spec.value = mine.value;
       feedback(`${name} = ${value} (applies on the next tick)`, true);
       void this.poll();
     } catch (error) {
-      this.refuse(row, error instanceof ApiError ? error.message : String(error));
+      if (seq === row.seq) this.refuse(row, error instanceof ApiError ? error.message : String(error));
     } finally {
-      row.editing = false;
+      // Still editing while the operator's cursor is in the number box.
+      if (seq === row.seq) row.editing = document.activeElement === row.number;
     }
   }
 
@@ -120,8 +129,13 @@ export class ParamsPanel {
    * answered across it does not show the values from before it. */
   private async change<T>(method: string, path: string, body?: unknown): Promise<T> {
     this.inflight++;
+    const turn = this.queue.then(() => this.api.send<T>(method, path, body));
+    this.queue = turn.then(
+      () => undefined,
+      () => undefined,
+    );
     try {
-      return await this.api.send<T>(method, path, body);
+      return await turn;
     } finally {
       this.inflight--;
       this.sent++;
