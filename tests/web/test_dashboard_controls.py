@@ -31,6 +31,29 @@ def set_number(page: Page, name: str, value: float) -> None:
     number.press("Enter")
 
 
+def hold_first_put(page: Page) -> list[Route]:
+    """Hold the page's first PUT of the weights (the caller answers it with ``continue_``);
+    every other request goes through."""
+    held: list[Route] = []
+
+    def route_it(route: Route) -> None:
+        if route.request.method == "PUT" and not held:
+            held.append(route)
+        else:
+            route.continue_()
+
+    page.route("**/api/params", route_it)
+    return held
+
+
+def wait_held(page: Page, held: list[Route]) -> None:
+    for _ in range(100):
+        if held:
+            return
+        page.wait_for_timeout(50)
+    raise AssertionError("the change was not sent")
+
+
 def test_a_refusal_clears_after_a_later_good_change(
     dashboard: Dashboard, open_page: Opener
 ) -> None:
@@ -96,22 +119,10 @@ def test_a_value_typed_while_another_change_is_answered_is_not_lost(
     """The answer to one row's change holds every weight as it was; it must not overwrite a
     number the operator is typing in another row, or that row's change never goes out."""
     page, errors = open_live(open_page, dashboard)
-    held: list[Route] = []
-
-    def hold_first_put(route: Route) -> None:
-        if route.request.method == "PUT" and not held:
-            held.append(route)  # answered below, once the other row has been typed in
-        else:
-            route.continue_()
-
-    page.route("**/api/params", hold_first_put)
+    held = hold_first_put(page)
     try:
         set_number(page, "base_ramp_height", 120)
-        for _ in range(100):
-            if held:
-                break
-            page.wait_for_timeout(50)
-        assert held, "the change was not sent"
+        wait_held(page, held)  # answered below, once the other row has been typed in
         kick = page.get_by_test_id("param-kick_opponent_height").locator("input[type=number]")
         kick.fill("90")
         held[0].continue_()  # the server takes base_ramp_height; its answer has kick at 60
@@ -129,34 +140,22 @@ def test_a_value_typed_while_another_change_is_answered_is_not_lost(
 def test_a_value_typed_in_the_same_row_while_its_last_change_is_answered_is_kept(
     dashboard: Dashboard, open_page: Opener
 ) -> None:
-    """A slider click, then a value typed in the same row's box: the click's answer arrives
-    while the operator types. It must not put the clicked value back in the box, or the typed
-    change never goes out and the server keeps the clicked value."""
+    """A value entered, then another typed in the same row's box: the first one's answer arrives
+    while the operator types. It must not put the first value back in the box, or the typed
+    change never goes out and the server keeps the first value."""
     page, errors = open_live(open_page, dashboard)
-    held: list[Route] = []
-
-    def hold_first_put(route: Route) -> None:
-        if route.request.method == "PUT" and not held:
-            held.append(route)
-        else:
-            route.continue_()
-
-    page.route("**/api/params", hold_first_put)
+    held = hold_first_put(page)
     try:
         set_number(page, "attack_robot_radius_m", 1.2)
-        for _ in range(100):
-            if held:
-                break
-            page.wait_for_timeout(50)
-        assert held, "the change was not sent"
+        wait_held(page, held)
         number = page.get_by_test_id("param-attack_robot_radius_m").locator("input[type=number]")
         number.fill("1.5")
         held[0].continue_()  # the server takes 1.2 and says so while 1.5 sits in the box
-        page.wait_for_function(
-            "fetch('/api/params').then(r => r.json())"
-            ".then(j => j.params.find(p => p.name === 'attack_robot_radius_m').value === 1.2)"
-        )
-        page.wait_for_timeout(200)  # the answer's handling
+        for _ in range(100):
+            if values(dashboard)["attack_robot_radius_m"] == 1.2:
+                break
+            page.wait_for_timeout(50)
+        page.wait_for_timeout(200)  # the page handles the answer
         expect(number).to_have_value("1.5")
         number.press("Enter")
         expect(page.get_by_test_id("param-attack_robot_radius_m")).to_have_class("param changed")
